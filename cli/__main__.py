@@ -1,0 +1,3 @@
+from coroboree.cli.main import main
+
+main()

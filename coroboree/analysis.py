@@ -1,0 +1,115 @@
+"""The study's statistics of a pair sweep (METHOD §7), from a pair table.
+
+The same function serves the study's published tables and our own sweeps.
+Rates use the correct denominators: n·(n−1) pairs for "of all pairs".
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy.stats import mannwhitneyu
+
+FOOT_DRAGGER_INPUT = 0.5
+
+STAT_KEYS = (
+    "gamma",
+    "n_robots",
+    "n_pairs",
+    "feedback_ran",
+    "sync_success_count",
+    "sync_success",
+    "learn_success_count",
+    "learn_success",
+    "learn_success_ran",
+    "median_stability_sync",
+    "median_stability_learned",
+    "mannwhitney_p",
+    "within_learner_std_sync",
+    "within_teacher_std_sync",
+    "within_learner_std_learned",
+    "within_teacher_std_learned",
+)
+
+
+def kept_robots(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) -> list[str]:
+    """Robots whose mean input as a teacher (mean over learners) is above ``threshold``."""
+    means = pairs.groupby("teacher")["mean_input"].mean()
+    return sorted(str(r) for r, v in means.items() if pd.notna(v) and v > threshold)
+
+
+def kept_pairs(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) -> pd.DataFrame:
+    """Pairs whose teacher and learner are both kept, teacher ≠ learner."""
+    keep = set(kept_robots(pairs, threshold))
+    mask = (
+        pairs["teacher"].isin(keep)
+        & pairs["learner"].isin(keep)
+        & (pairs["teacher"] != pairs["learner"])
+    )
+    return pairs[mask]
+
+
+def _nan_to_none(v: float) -> float | None:
+    return None if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)
+
+
+def _within_std(pairs: pd.DataFrame, column: str) -> tuple[float, float]:
+    """(within-learner, within-teacher) variability of ``column``.
+
+    The teacher × learner matrix; within-learner = mean over learners of the
+    standard deviation over teachers (per column), within-teacher = mean over
+    teachers of the standard deviation over learners (per row); ddof 0.
+    """
+    matrix = pairs.pivot_table(index="teacher", columns="learner", values=column, aggfunc="first")
+    values = matrix.to_numpy(dtype=float)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        within_learner = float(np.nanmean(np.nanstd(values, axis=0)))
+        within_teacher = float(np.nanmean(np.nanstd(values, axis=1)))
+    return within_learner, within_teacher
+
+
+def sweep_statistics(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) -> dict[str, Any]:
+    """METHOD §7's numbers for one sweep (one Γ). Missing statistics are None."""
+    gammas = pairs["gamma"].unique()
+    if len(gammas) != 1:
+        raise ValueError(f"a sweep holds one Γ, found {sorted(gammas)}")
+    kept = kept_pairs(pairs, threshold)
+    n_robots = len(kept_robots(pairs, threshold))
+    n_pairs = len(kept)
+    ran = kept["d_learn_free"].notna()
+    n_ran = int(ran.sum())
+    sync_ok = int((kept["d_sync_free"] > kept["d_sync_target"]).sum())
+    learn_ok = int((kept["d_learn_free"] > kept["d_learn_target"]).sum())
+    sync_stab = kept["sync_stability"].dropna().to_numpy(dtype=float)
+    learned_sel = kept[(kept["mean_feedback"] > 0) & kept["learn_stability"].notna()]
+    learn_stab = learned_sel["learn_stability"].to_numpy(dtype=float)
+    p_value = None
+    if len(sync_stab) and len(learn_stab):
+        p_value = float(mannwhitneyu(sync_stab, learn_stab).pvalue)
+    wl_sync, wt_sync = _within_std(kept, "d_sync_free")
+    wl_learn, wt_learn = _within_std(kept, "d_learn_free")
+    out = {
+        "gamma": float(gammas[0]),
+        "n_robots": n_robots,
+        "n_pairs": n_pairs,
+        "feedback_ran": n_ran,
+        "sync_success_count": sync_ok,
+        "sync_success": sync_ok / n_pairs if n_pairs else None,
+        "learn_success_count": learn_ok,
+        "learn_success": learn_ok / n_pairs if n_pairs else None,
+        "learn_success_ran": learn_ok / n_ran if n_ran else None,
+        "median_stability_sync": float(np.median(sync_stab)) if len(sync_stab) else None,
+        "median_stability_learned": float(np.median(learn_stab)) if len(learn_stab) else None,
+        "mannwhitney_p": p_value,
+        "within_learner_std_sync": _nan_to_none(wl_sync),
+        "within_teacher_std_sync": _nan_to_none(wt_sync),
+        "within_learner_std_learned": _nan_to_none(wl_learn),
+        "within_teacher_std_learned": _nan_to_none(wt_learn),
+    }
+    assert tuple(out) == STAT_KEYS
+    return out

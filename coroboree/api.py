@@ -1,0 +1,142 @@
+"""What the CLI calls: each function takes plain arguments and a store."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from coroboree import analysis, schemas
+from coroboree.errors import CoroError
+from coroboree.legacy import LegacyRobot, LegacySweep, load_robots, load_sweeps
+from coroboree.store import JobRecord, JobSpec, Store
+
+LEGACY_ROBOTS = "legacy-robots"
+LEGACY_PAIRS = "legacy-pairs"
+PAIR_KINDS = (LEGACY_PAIRS,)
+
+
+@dataclass(frozen=True)
+class ImportResult:
+    """Which jobs an import wrote and which it found done already."""
+
+    robots_key: str
+    n_robots: int
+    sweeps: tuple[tuple[float, str], ...]
+    written: tuple[str, ...]
+    skipped: tuple[str, ...]
+
+
+def _robot_rows(robots: list[LegacyRobot]) -> list[dict[str, Any]]:
+    return [
+        {
+            "robot_id": r.robot_id,
+            "morphology": r.morphology,
+            "origin": "legacy",
+            "source": r.source,
+            "run": r.run,
+            "objective": None,
+            "cpg_body": list(r.cpg_body),
+            "filter": list(r.filter),
+            "base_period": r.base_period,
+            "base_period_unit": r.base_period_unit,
+        }
+        for r in robots
+    ]
+
+
+def _pair_rows(sweep: LegacySweep, morph: dict[str, str]) -> list[dict[str, Any]]:
+    rows = []
+    ids = sweep.robot_ids
+    for ti, teacher in enumerate(ids):
+        for li, learner in enumerate(ids):
+            if ti == li:
+                continue
+            row: dict[str, Any] = {
+                "teacher": teacher,
+                "learner": learner,
+                "teacher_morphology": morph[teacher],
+                "learner_morphology": morph[learner],
+                "gamma": sweep.gamma,
+            }
+            for column, matrix in sweep.matrices.items():
+                row[column] = matrix[ti][li]
+            row["status"] = "learned" if row.get("d_learn_free") is not None else "no_delays"
+            rows.append(row)
+    return rows
+
+
+def legacy_robots_spec(digests: dict[str, str]) -> JobSpec:
+    return JobSpec(LEGACY_ROBOTS, {"files": dict(sorted(digests.items()))})
+
+
+def legacy_pairs_spec(sweep: LegacySweep, robots_key: str) -> JobSpec:
+    return JobSpec(
+        LEGACY_PAIRS,
+        {
+            "gamma": sweep.gamma,
+            "sweep": sweep.sweep_number,
+            "files": dict(sorted(sweep.digests.items())),
+        },
+        inputs={"robots": robots_key},
+    )
+
+
+def import_legacy(path: Path, store: Store) -> ImportResult:
+    """Import the study's published robots and pair sweeps; does no work when already done."""
+    robots, digests = load_robots(path)
+    sweeps = load_sweeps(path, robots)
+    robots_spec = legacy_robots_spec(digests)
+    jobs: list[tuple[JobSpec, Any]] = [
+        (robots_spec, lambda: schemas.table_from_rows(_robot_rows(robots), schemas.ROBOTS))
+    ]
+    morph = {r.robot_id: r.morphology for r in robots}
+    sweep_keys = []
+    for sweep in sweeps:
+        spec = legacy_pairs_spec(sweep, robots_spec.key)
+        sweep_keys.append((sweep.gamma, spec.key))
+        jobs.append(
+            (spec, lambda s=sweep: schemas.table_from_rows(_pair_rows(s, morph), schemas.PAIRS))
+        )
+    # Build every table before writing any, so a failure leaves the store as it was.
+    todo = [(spec, build) for spec, build in jobs if store.status(spec) != "done"]
+    built = [(spec, build()) for spec, build in todo]
+    written = []
+    for spec, table in built:
+        name = "robots" if spec.kind == LEGACY_ROBOTS else "pairs"
+        store.write_job(spec, {name: table}, info={"source": str(path)})
+        written.append(spec.key)
+    skipped = tuple(spec.key for spec, _ in jobs if spec.key not in written)
+    return ImportResult(robots_spec.key, len(robots), tuple(sweep_keys), tuple(written), skipped)
+
+
+def pair_sweeps(store: Store) -> list[tuple[JobRecord, pd.DataFrame]]:
+    """Every pair sweep table in the store, with its job record."""
+    out = []
+    for kind in PAIR_KINDS:
+        for rec in store.iter_records(kind):
+            table = store.read_table(rec, "pairs", schemas.PAIRS)
+            out.append((rec, table.to_pandas()))
+    return out
+
+
+@dataclass(frozen=True)
+class SweepStats:
+    """The statistics of one sweep and the job they came from."""
+
+    kind: str
+    key: str
+    stats: dict[str, Any]
+
+
+def analyze(store: Store) -> list[SweepStats]:
+    """METHOD §7's statistics for every pair sweep in the store, ordered by kind and Γ."""
+    sweeps = pair_sweeps(store)
+    if not sweeps:
+        raise CoroError(
+            f"no pair sweeps in the store {store.root} (run 'coro import-legacy' or 'coro pairs')"
+        )
+    results = [SweepStats(rec.kind, rec.key, analysis.sweep_statistics(df)) for rec, df in sweeps]
+    return sorted(results, key=lambda r: (r.kind, r.stats["gamma"], r.key))

@@ -1,0 +1,15 @@
+"""Errors that reach the user as one line (the CLI prints them and exits 1)."""
+
+from __future__ import annotations
+
+
+class CoroError(Exception):
+    """A user-facing error: bad input, a missing file, an unknown robot."""
+
+
+class LegacyDataError(CoroError):
+    """The study's published data folder is missing files or holds a malformed line."""
+
+
+class ConfigError(CoroError):
+    """A malformed experiment config: unknown key, wrong type or range."""

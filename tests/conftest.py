@@ -1,0 +1,49 @@
+"""Shared fixtures: where ../shared lives, and small builders for tests."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def shared_dir() -> Path:
+    """../shared beside the repository, or $CORO_SHARED."""
+    return Path(os.environ.get("CORO_SHARED") or REPO.parent / "shared")
+
+
+@pytest.fixture(scope="session")
+def reference_dir() -> Path:
+    path = shared_dir() / "reference"
+    if not (path / "manifest.json").exists():
+        pytest.skip(f"golden data not found at {path} (set CORO_SHARED to the shared folder)")
+    return path
+
+
+@pytest.fixture(scope="session")
+def manifest(reference_dir: Path) -> dict:
+    return json.loads((reference_dir / "manifest.json").read_text())
+
+
+@pytest.fixture(scope="session")
+def legacy_dir() -> Path:
+    path = shared_dir() / "legacy"
+    if not (path / "paper4_data").is_dir():
+        pytest.skip(f"the study's published data not found at {path} (set CORO_SHARED)")
+    return path
+
+
+def random_genotypes(morphology: str, seed: int) -> tuple[list[int], list[int]]:
+    """A random CPG+body and filter genotype with genes in 1..10."""
+    from coroboree.morphology import get_morphology
+
+    layout = get_morphology(morphology)
+    rng = np.random.default_rng(seed)
+    cpg_body = rng.integers(1, 11, layout.genotype_length).tolist()
+    filt = rng.integers(1, 11, layout.filter_genes).tolist()
+    return cpg_body, filt
