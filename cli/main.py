@@ -56,6 +56,9 @@ def handles_errors(func: F) -> F:
             if debug:
                 traceback.print_exc()
             fail(str(exc))
+        except BrokenPipeError:  # the reader went away (| head): stop quietly
+            sys.stderr.close()
+            raise typer.Exit(0) from None
         except KeyboardInterrupt:
             typer.echo("coro: interrupted", err=True)
             raise typer.Exit(130) from None
@@ -146,6 +149,137 @@ def analyze(store: StoreOpt = None, json_out: JsonOpt = False, debug: DebugOpt =
             paper = printed[1] if printed and s["gamma"] == 10.0 else ""
             typer.echo(f"  {label:44s} {_fmt(s[key], kind):>10s}   {paper}")
     typer.echo(f"\n * {DENOMINATOR_NOTE}\n ** {WITHIN_LABEL_NOTE}")
+
+
+ConfigOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--config", help="Experiment TOML (its [bodies] overrides apply).", show_default=False
+    ),
+]
+
+
+def _bodies(config: Path | None) -> dict:
+    if config is None:
+        return {}
+    from coroboree.config import load_config
+
+    return load_config(config).bodies
+
+
+@app.command("sim")
+@handles_errors
+def sim(
+    robot: Annotated[
+        str, typer.Argument(help="A robot id in the store (e.g. hex_03) or a genotype JSON file.")
+    ],
+    seconds: Annotated[float, typer.Option(help="Duration, s.")] = 60.0,
+    drive: Annotated[float, typer.Option(help="Brain-stem drive.")] = 0.5,
+    direction: Annotated[
+        float | None,
+        typer.Option(
+            help="Quadruped upper-leg offset (rad) or hexapod coxa coefficient; default 0.015 / 1.0."
+        ),
+    ] = None,
+    seed: Annotated[int, typer.Option(help="CPG seed (the filter uses seed + 1).")] = 1,
+    plot: Annotated[
+        Path | None, typer.Option(help="Write joint targets, contacts and tilt to this PNG.")
+    ] = None,
+    video: Annotated[
+        Path | None, typer.Option(help="Write an MP4 rendered offscreen (needs MUJOCO_GL).")
+    ] = None,
+    config: ConfigOpt = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Run one robot freely on its MuJoCo body and print what it did."""
+    import os
+
+    if video is not None:
+        os.environ.setdefault("MUJOCO_GL", "egl")
+    from coroboree.robots import find_robot
+    from coroboree.simulate import plot_run, render_video, simulate
+
+    r = find_robot(_store(store), robot)
+    bodies = _bodies(config)
+    traj, s = simulate(r, seconds, drive, direction, seed, bodies)
+    typer.echo(f"{s.robot_id} ({r.morphology}), {s.seconds:g} s, drive {drive:g}")
+    typer.echo(f"  distance     {s.forward_m:+.3f} m forward, {s.sideways_m:+.3f} m sideways")
+    typer.echo(f"  speed        {s.speed_m_s:.3f} m/s")
+    typer.echo(f"  mean height  {s.mean_height:.3f} (of standing height)")
+    typer.echo(
+        f"  period       {s.period_s:.3f} s (fundamental {s.fundamental_s:.3f} s), stability {s.stability:.3f}"
+    )
+    typer.echo(
+        f"  mean input   {s.mean_input:.3f}"
+        + ("  (foot-dragger: <= 0.5)" if s.mean_input <= 0.5 else "")
+    )
+    typer.echo(
+        "  steps/period "
+        + " ".join(f"{v:.2f}" for v in s.steps_per_period)
+        + "  (per foot, body order)"
+    )
+    if plot is not None:
+        plot_run(r, traj, plot)
+        typer.echo(f"plot: {plot}")
+    if video is not None:
+        frames = render_video(r, traj, video, bodies)
+        typer.echo(f"video: {video} ({frames} frames)")
+
+
+@app.command("bench")
+@handles_errors
+def bench(
+    what: Annotated[
+        str,
+        typer.Argument(help="'bodies' (physics vs closed loop) or 'pairs' (the learning sweep)."),
+    ] = "bodies",
+    robots: Annotated[
+        str,
+        typer.Option(
+            help="Robot ids, comma-separated (default quad_01,hex_03 from the store, else random)."
+        ),
+    ] = "",
+    seconds: Annotated[float, typer.Option(help="Episode length, s.")] = 60.0,
+    pairs: Annotated[int, typer.Option(help="With 'pairs': how many pairs to time.")] = 12,
+    json_out: JsonOpt = False,
+    config: ConfigOpt = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Measure speed in one process: frames/s of physics alone and of the closed loop, and their ratio."""
+    from coroboree import bench as B
+    from coroboree.errors import CoroError
+    from coroboree.robots import find_robot, robots_in_store
+
+    st = _store(store)
+    bodies = _bodies(config)
+    if what == "bodies":
+        if robots:
+            chosen = [find_robot(st, r.strip()) for r in robots.split(",")]
+        else:
+            have = {r.robot_id: r for r in robots_in_store(st)}
+            chosen = [
+                have.get("quad_01") or B.demo_robot("quad"),
+                have.get("hex_03") or B.demo_robot("hex"),
+            ]
+        results = [B.bench_body(r, int(round(seconds / 0.015)), bodies=bodies) for r in chosen]
+        if json_out:
+            typer.echo(json.dumps([{**r.__dict__, "ratio": r.ratio} for r in results], indent=1))
+            return
+        typer.echo(
+            f"{'robot':10s} {'body':5s} {'physics fps':>12s} {'closed loop fps':>16s} {'ratio':>6s} {'python loop fps':>16s}"
+        )
+        for r in results:
+            typer.echo(
+                f"{r.robot_id:10s} {r.morphology:5s} {r.physics_fps:12.0f} {r.closed_loop_fps:16.0f} "
+                f"{r.ratio:6.3f} {r.python_loop_fps:16.0f}"
+            )
+        typer.echo(
+            "(one process; physics = recorded joint targets replayed; ratio = closed loop / physics)"
+        )
+        return
+    raise CoroError(f"unknown benchmark {what!r}; expected 'bodies' or 'pairs'")
 
 
 def main() -> None:

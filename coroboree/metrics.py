@@ -32,6 +32,15 @@ def frame_decay(gamma: float) -> float:
     return gamma * NEURON_DT * SUBSTEPS
 
 
+def analysis_start(n_frames: int) -> int:
+    """First frame of the analysed part of a stage: the last 40 s of a stage of at
+    least 60 s (the paper), otherwise its second half."""
+    window = int(round(PAPER_WINDOW_SECONDS / FRAME_SECONDS))
+    if n_frames * FRAME_SECONDS >= 60.0 - 1e-9:
+        return n_frames - window
+    return n_frames // 2
+
+
 def zscore(x: np.ndarray) -> np.ndarray:
     """(x − mean)/std; a series with zero spread becomes all zeros."""
     x = np.asarray(x, dtype=np.float64)
@@ -211,15 +220,17 @@ def cross_corr_lags(z: np.ndarray, s: np.ndarray, n_lags: int) -> np.ndarray:
     return out
 
 
-def limb_delays(z_teacher: np.ndarray, steps: np.ndarray, period: int) -> LimbDelays:
+def limb_delays(
+    z_teacher: np.ndarray, steps: np.ndarray, period: int, distance: float = 0.05
+) -> LimbDelays:
     """Delays from one limb's step train to the teacher input (Appendix A).
 
     Peaks of the cross-correlation over lags 0 … period−1 with height > 0,
-    at least ⌈0.05·period⌉ frames from a higher one; if none, the maximum
+    at least ⌈distance·period⌉ frames from a higher one; if none, the maximum
     when it is positive; otherwise no delay (height −1).
     """
     c = cross_corr_lags(z_teacher, steps, period)
-    peaks, props = find_peaks(c, height=0, distance=max(1, math.ceil(0.05 * period)))
+    peaks, props = find_peaks(c, height=0, distance=max(1, math.ceil(distance * period)))
     if len(peaks):
         return LimbDelays(tuple(int(p) for p in peaks), float(np.mean(props["peak_heights"])))
     k = int(np.argmax(c))

@@ -1,0 +1,97 @@
+"""Benchmarks measured within one process: ratios against a baseline in the same run."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from coroboree.bodies.registry import make_body
+from coroboree.control.controller import Controller
+from coroboree.episode import run_episode
+from coroboree.episode_compiled import replay_physics
+from coroboree.robots import Robot
+
+
+def best_of(fn: Callable[[], object], repeats: int) -> float:
+    """The shortest wall time of ``repeats`` calls, s."""
+    best = float("inf")
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
+@dataclass(frozen=True)
+class BodyBench:
+    """Frames per second (one process, one core) of one body."""
+
+    robot_id: str
+    morphology: str
+    frames: int
+    physics_fps: float
+    closed_loop_fps: float
+    python_loop_fps: float
+
+    @property
+    def ratio(self) -> float:
+        """Closed loop / physics alone (1.0: the controller costs nothing)."""
+        return self.closed_loop_fps / self.physics_fps
+
+
+def interleaved(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
+    """Best CPU time of each function (this process), timed in turn ``repeats`` times so
+    that drifts in machine speed hit all of them alike, s."""
+    best = dict.fromkeys(fns, float("inf"))
+    for _ in range(repeats):
+        for name, fn in fns.items():
+            t = time.process_time()
+            fn()
+            best[name] = min(best[name], time.process_time() - t)
+    return best
+
+
+def bench_body(
+    robot: Robot, frames: int = 4000, repeats: int = 9, bodies: dict | None = None
+) -> BodyBench:
+    """(a) physics replaying recorded targets, (b) the compiled closed loop, (c) the Python loop."""
+    body = make_body(robot.morphology, (bodies or {}).get(robot.morphology))
+    ctl = Controller(robot.spec())
+    run_episode(ctl, body, 50, seed=1)  # compile and warm up
+    traj = run_episode(ctl, body, frames, seed=1)
+    actions = traj.actions.copy()
+    replay_physics(body, actions[:50])
+    t = interleaved(
+        {
+            "physics": lambda: replay_physics(body, actions),
+            "closed": lambda: run_episode(ctl, body, frames, seed=1),
+        },
+        repeats,
+    )
+    python = best_of(lambda: run_episode(ctl, body, frames, seed=1, engine="python"), 1)
+    return BodyBench(
+        robot.robot_id,
+        robot.morphology,
+        frames,
+        frames / t["physics"],
+        frames / t["closed"],
+        frames / python,
+    )
+
+
+def demo_robot(morphology: str, seed: int = 7) -> Robot:
+    """A seeded random robot, for benchmarks when the store has no robots."""
+    from coroboree.morphology import get_morphology
+
+    layout = get_morphology(morphology)
+    rng = np.random.default_rng(seed)
+    return Robot(
+        f"random_{morphology}",
+        morphology,
+        tuple(int(g) for g in rng.integers(1, 11, layout.genotype_length)),
+        tuple(int(g) for g in rng.integers(1, 11, layout.filter_genes)),
+        "random",
+    )

@@ -1,0 +1,48 @@
+"""What every body offers the episode loop, and the observation vector's layout.
+
+A body takes joint targets in the controller's body order, advances one
+15 ms frame, and fills an observation vector:
+
+    [SIDE_TILT, FRONT_TILT]  rad, the tilt feedback given to the controller
+    HEIGHT                   torso height, m (the episode normalises it)
+    HEADING                  yaw of the forward vector, rad
+    POS_X, POS_Y             torso position in the world plane, m
+    CONTACTS: CONTACTS + m   foot contact per limb (1.0 / 0.0), body order
+
+Step events (swing-to-stance transitions) are derived from the contacts by
+:class:`coroboree.episode.StepDetector` with the body's ``debounce_frames``.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+SIDE_TILT = 0
+FRONT_TILT = 1
+HEIGHT = 2
+HEADING = 3
+POS_X = 4
+POS_Y = 5
+CONTACTS = 6
+
+
+class Body(Protocol):
+    """The interface of the MuJoCo bodies and of the kinematic stand-in."""
+
+    morphology: str
+    n_limbs: int
+    obs_size: int
+    standing_height: float
+    debounce_frames: int
+
+    def reset(self) -> None: ...
+
+    def set_targets(self, actions: np.ndarray) -> None: ...
+
+    def advance(self) -> None: ...
+
+    def read(self, obs: np.ndarray) -> None: ...
+
+    def unstable(self) -> bool: ...

@@ -1,0 +1,77 @@
+"""The parts of MJCF both bodies share: the document, floor, light, actuators and sensors."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+
+def vec(*values: float) -> str:
+    """Numbers as an MJCF attribute value."""
+    return " ".join(f"{v:.6g}" for v in values)
+
+
+def position_actuators(
+    legs: Sequence[str], joints: Sequence[tuple[str, tuple[float, float]]], kp: float
+) -> str:
+    """One position servo per joint, grouped by joint (all legs of the first joint, then the next…)."""
+    return "".join(
+        f'\n    <position name="{leg}_{joint}" joint="{leg}_{joint}" kp="{kp:.6g}" ctrlrange="{vec(*rng)}"/>'
+        for joint, rng in joints
+        for leg in legs
+    )
+
+
+def touch_sensors(legs: Sequence[str]) -> str:
+    """One touch sensor per foot site ``{leg}_foot``."""
+    return "".join(f'\n    <touch name="{leg}_foot" site="{leg}_foot"/>' for leg in legs)
+
+
+def document(
+    model: str,
+    timestep: float,
+    damping: float,
+    armature: float,
+    friction: float,
+    torso_pos: tuple[float, float, float],
+    torso_size: tuple[float, float, float],
+    torso_mass: float,
+    legs: str,
+    actuators: str,
+    sensors: str,
+) -> str:
+    """A complete MJCF model: options, defaults, a lit checker floor, the torso with its legs."""
+    sx, sy, sz = (s / 2 for s in torso_size)
+    fr = f"{friction:.6g} 0.005 0.0001"
+    return f"""<mujoco model="{model}">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{timestep:.6g}" integrator="implicitfast"/>
+  <visual>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.6 0.6 0.6"/>
+  </visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" width="256" height="256"
+             rgb1="0.32 0.36 0.40" rgb2="0.24 0.27 0.30"/>
+    <material name="floor" texture="grid" texrepeat="400 400"/>
+    <material name="torso" rgba="0.85 0.45 0.15 1"/>
+    <material name="limb" rgba="0.75 0.75 0.78 1"/>
+  </asset>
+  <default>
+    <joint type="hinge" damping="{damping:.6g}" armature="{armature:.6g}"/>
+    <geom contype="2" conaffinity="1" condim="3" friction="{fr}" material="limb"/>
+    <position ctrllimited="true"/>
+  </default>
+  <worldbody>
+    <light name="sun" directional="true" pos="0 0 5" dir="0.2 0.3 -1"/>
+    <geom name="floor" type="plane" size="100 100 0.1" contype="1" conaffinity="1"
+          friction="{fr}" material="floor"/>
+    <body name="torso" pos="{vec(*torso_pos)}">
+      <freejoint name="root"/>
+      <geom name="torso" type="box" size="{vec(sx, sy, sz)}" mass="{torso_mass:.6g}" material="torso"/>{legs}
+    </body>
+  </worldbody>
+  <actuator>{actuators}
+  </actuator>
+  <sensor>{sensors}
+  </sensor>
+</mujoco>
+"""

@@ -1,0 +1,261 @@
+"""A MuJoCo body behind the controller ↔ physics frame interface (METHOD §0, §3).
+
+``MujocoBody("quad")`` / ``MujocoBody("hex")`` compiles the MJCF of the
+quadruped or hexapod once per process per (morphology, params) and gives each
+instance its own ``MjData``. Per 15 ms frame the episode loop calls
+``set_targets(actions)`` → ``advance()`` (``n_substeps`` physics steps) →
+``read(obs)``.
+
+Observation vector (``obs_size = 6 + n_limbs``, float64):
+
+====  ==========================================================================
+[0]   side tilt (≈ rad): z component of the torso's left (+y body) axis;
+      positive when the right side is down.
+[1]   front tilt (≈ rad): z component of the torso's forward (+x body) axis;
+      positive when the nose is up.
+[2]   torso-centre height above the floor, m.
+[3]   heading, rad: atan2 of the forward axis in the world xy plane
+      (0 = start direction +x, positive = turned left, counter-clockwise).
+[4]   x, [5] y: torso-centre position in the world, m (the robot starts at
+      the origin facing +x, so x is forward travel, y sideways travel; +y is
+      the robot's initial left).
+[6:]  foot contact per limb in body order, 1.0 / 0.0 (touch sensor > 0).
+====  ==========================================================================
+
+Tilt convention, taken from the study's code (aszorko/COROBOREES, branch
+Paper4, ``CPG/ControllerFuncs.py`` ``Controller.getobs`` and
+``CPG/UnityInterfaceBrain.py``): Unity reports the torso's up and forward
+unit vectors in its frame (x right, y up, z forward);
+side tilt = up_x·fwd_z − up_z·fwd_x and front tilt = fwd_y. Mapped to our
+right-handed z-up frame (Unity x → −y, y → z, z → x) the side tilt becomes
+(up × fwd)_z = the z component of the body's left axis, and the front tilt
+the z component of the forward axis. They are sines of the roll and pitch
+angles, not angles; at the tilts that occur (< 0.1 rad) the difference is
+below 0.2 %. The study's own heading, atan2(fwd_x, fwd_z) in Unity, is
+positive for a right turn; ours is the usual counter-clockwise yaw.
+
+Timing: ``read`` takes position and orientation from ``qpos`` (the state
+after the last physics step) and the foot contacts from the touch sensors,
+which MuJoCo evaluates at the start of the last physics step (5 ms earlier).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from coroboree.bodies.hexapod import LEGS as HEX_LEGS
+from coroboree.bodies.hexapod import HexapodParams, build_hexapod
+from coroboree.bodies.quadruped import LEGS as QUAD_LEGS
+from coroboree.bodies.quadruped import QuadrupedParams, build_quadruped
+
+FRAME_SECONDS = 0.015
+
+#: Seconds of physics with all targets at 0 used to find the standing height.
+SETTLE_SECONDS = 2.0
+
+#: Torso flipped (up axis pointing below horizontal) or sunk below this share
+#: of the standing height counts as a fall (``fallen``).
+FALL_HEIGHT_FRACTION = 0.5
+
+
+_BAD_STATE_WARNINGS = (
+    int(mujoco.mjtWarning.mjWARN_BADQPOS),
+    int(mujoco.mjtWarning.mjWARN_BADQVEL),
+    int(mujoco.mjtWarning.mjWARN_BADQACC),
+)
+
+
+@dataclass(frozen=True)
+class _BodyKind:
+    n_limbs: int
+    legs: tuple[str, ...]
+    joints: tuple[str, str, str]  # joint-name suffixes in action order
+    params_type: type
+    build: Any
+
+
+_KINDS: dict[str, _BodyKind] = {
+    "quad": _BodyKind(
+        4,
+        tuple(n for n, _, _ in QUAD_LEGS),
+        ("upper", "knee", "hip"),
+        QuadrupedParams,
+        build_quadruped,
+    ),
+    "hex": _BodyKind(
+        6, tuple(n for n, _, _ in HEX_LEGS), ("leg", "knee", "coxa"), HexapodParams, build_hexapod
+    ),
+}
+
+# (morphology, params) -> (MjModel, standing height); one compile per process.
+_MODEL_CACHE: dict[tuple[str, Any], tuple[mujoco.MjModel, list[float]]] = {}
+
+
+def substeps_per_frame(timestep: float, frame: float = FRAME_SECONDS) -> int:
+    """Number of physics steps per control frame; ValueError unless it is whole."""
+    if timestep <= 0:
+        raise ValueError(f"timestep must be positive, got {timestep}")
+    n = round(frame / timestep)
+    if n == 0 or abs(n * timestep - frame) > 1e-9 * frame:
+        raise ValueError(
+            f"the {frame} s control frame is not a whole number of {timestep} s timesteps"
+        )
+    return n
+
+
+def _model(morphology: str, params: Any) -> tuple[mujoco.MjModel, list[float]]:
+    key = (morphology, params)
+    if key not in _MODEL_CACHE:
+        xml = _KINDS[morphology].build(params)
+        _MODEL_CACHE[key] = (mujoco.MjModel.from_xml_string(xml), [])
+    return _MODEL_CACHE[key]
+
+
+class MujocoBody:
+    """One simulated robot body (own ``MjData``; the ``MjModel`` is shared).
+
+    Attributes:
+        morphology: "quad" or "hex".
+        n_limbs: number of legs m; the action vector has 3m entries.
+        n_substeps: physics steps per 15 ms frame.
+        obs_size: length of the observation vector, 6 + m.
+        model, data: the MuJoCo model (shared, do not modify) and data.
+        params: the QuadrupedParams / HexapodParams the model was built from.
+        qpos_adr: qpos address of the free joint (x, y, z, qw, qx, qy, qz).
+        touch_adr: sensordata address of each foot's touch sensor, body order.
+        initial_qpos: qpos after ``reset`` (MuJoCo's qpos0).
+        standing_height: torso-centre height at rest after ``SETTLE_SECONDS``
+            with every joint target at 0 (the neutral pose), m. Used to
+            normalise height. Default bodies: quadruped 0.215 m, hexapod
+            0.161 m; while walking the torso rides at 0.9–1.0 (quadruped)
+            and 1.1–1.2 (hexapod) of it.
+    """
+
+    FRAME_SECONDS = FRAME_SECONDS
+
+    #: A step event is a contact onset after at least this many frames without
+    #: contact (``episode.StepDetector``). Measured on the 36 published robots:
+    #: counting every 0→1 transition gives 14–17 % more onsets than requiring
+    #: 2 free frames, and those extra onsets are one-frame (15 ms) contact
+    #: chatter at touch-down; with 2 the median is 1.0 (hexapod) / 1.08
+    #: (quadruped) onsets per foot per CPG cycle. 3, 4, 5 frames remove a
+    #: further 8–9 %, 10–17 %, 11–21 % (short lift-offs of dragging feet).
+    debounce_frames = 2
+
+    def __init__(self, morphology: str, params: Any = None) -> None:
+        if morphology not in _KINDS:
+            raise ValueError(f"unknown morphology {morphology!r}; expected 'quad' or 'hex'")
+        kind = _KINDS[morphology]
+        if params is None:
+            params = kind.params_type()
+        elif not isinstance(params, kind.params_type):
+            raise TypeError(
+                f"{morphology} body needs {kind.params_type.__name__}, got {type(params).__name__}"
+            )
+        self.morphology = morphology
+        self.params = params
+        self.n_limbs = kind.n_limbs
+        self.obs_size = 6 + self.n_limbs
+        self.n_substeps = substeps_per_frame(params.timestep)
+        self.model, standing = _model(morphology, params)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+
+        # Index look-ups, once.
+        self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "torso")
+        root = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, "root")
+        self.qpos_adr = int(m.jnt_qposadr[root])
+        act_names = [f"{leg}_{j}" for j in kind.joints for leg in kind.legs]
+        act_ids = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in act_names]
+        if act_ids != list(range(3 * self.n_limbs)) or m.nu != 3 * self.n_limbs:
+            raise RuntimeError(f"actuators are not in action order: {act_ids}")
+        self.touch_adr = np.array(
+            [
+                m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, f"{leg}_foot")]
+                for leg in kind.legs
+            ],
+            dtype=np.int64,
+        )
+        self._touch = [int(a) for a in self.touch_adr]
+        self.joint_qpos_adr = np.array(
+            [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in act_names]
+        )
+        self.initial_qpos = m.qpos0.copy()
+        self._quat = self.data.qpos[self.qpos_adr + 3 : self.qpos_adr + 7]
+        self._pos = self.data.qpos[self.qpos_adr : self.qpos_adr + 3]
+
+        if not standing:
+            standing.append(self._settle())
+        self.standing_height = standing[0]
+        self.reset()
+
+    # -- episode interface ------------------------------------------------------------
+
+    def reset(self) -> None:
+        """Initial pose: torso at the origin facing +x, legs straight, targets 0; deterministic."""
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_forward(self.model, self.data)
+
+    def set_targets(self, actions: np.ndarray) -> None:
+        """Joint targets (3m,), rad, body order [upper/leg, knee, hip/coxa] → ``data.ctrl``."""
+        self.data.ctrl[:] = actions
+
+    def advance(self) -> None:
+        """One control frame: ``n_substeps`` physics steps."""
+        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+
+    def read(self, obs: np.ndarray) -> None:
+        """Fill ``obs`` (length ``obs_size``) with the observation; see the module docstring."""
+        w, x, y, z = self._quat
+        pos = self._pos
+        # Rotation-matrix entries of the unit quaternion (w, x, y, z).
+        fwd_x = 1.0 - 2.0 * (y * y + z * z)
+        fwd_y = 2.0 * (x * y + w * z)
+        obs[0] = 2.0 * (y * z + w * x)  # left axis, z component
+        obs[1] = 2.0 * (x * z - w * y)  # forward axis, z component
+        obs[2] = pos[2]
+        obs[3] = math.atan2(fwd_y, fwd_x)
+        obs[4] = pos[0]
+        obs[5] = pos[1]
+        sd = self.data.sensordata
+        for i, adr in enumerate(self._touch):
+            obs[6 + i] = 1.0 if sd[adr] > 0.0 else 0.0
+
+    def unstable(self) -> bool:
+        """True if the state is not finite, MuJoCo reset a blown-up state, or the torso is under the floor."""
+        d = self.data
+        if not (math.isfinite(float(np.sum(d.qpos))) and math.isfinite(float(np.sum(d.qvel)))):
+            return True
+        # MuJoCo resets the data itself when qpos/qvel/qacc blow up; its warning
+        # counters (cleared by ``reset``) are what is left to see.
+        for w in _BAD_STATE_WARNINGS:
+            if d.warning[w].number > 0:
+                return True
+        return bool(self._pos[2] < 0.0)
+
+    # -- extras -----------------------------------------------------------------------
+
+    def up_z(self) -> float:
+        """z component of the torso's up axis (1 upright, < 0 flipped)."""
+        _, x, y, _ = self._quat
+        return 1.0 - 2.0 * (x * x + y * y)
+
+    def fallen(self) -> bool:
+        """Torso flipped (up axis below horizontal) or lower than half the standing height."""
+        return self.up_z() < 0.0 or self._pos[2] < FALL_HEIGHT_FRACTION * self.standing_height
+
+    def _settle(self) -> float:
+        """Torso height after ``SETTLE_SECONDS`` at rest with all targets 0."""
+        self.reset()
+        steps = round(SETTLE_SECONDS / self.params.timestep)
+        mujoco.mj_step(self.model, self.data, nstep=steps)
+        return float(self._pos[2])
+
+
+#: Length of the largest observation vector (hexapod); per body use ``body.obs_size``.
+OBS_SIZE = 6 + 6

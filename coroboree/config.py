@@ -1,0 +1,267 @@
+"""Experiment configs: TOML files loaded into frozen dataclasses, validated once.
+
+Every section and key is a field below; an unknown key, a value of the wrong
+type or out of range is a ConfigError naming the key (``protocol.gammas``),
+raised before anything runs. ``configs/quick.toml`` and ``configs/paper.toml``
+are the two shipped experiments.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+import types
+import typing
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from coroboree.errors import ConfigError
+
+BACKENDS = ("loky", "threading", "sequential", "dask", "ray")
+ROBOT_SOURCES = ("evolved", "legacy")
+
+
+def _check(cond: bool, key: str, message: str) -> None:
+    if not cond:
+        raise ConfigError(f"{key}: {message}")
+
+
+@dataclass(frozen=True)
+class RunnerConfig:
+    """How jobs are run: joblib backend, worker processes, Dask scheduler address."""
+
+    backend: str = "loky"
+    workers: int = 2
+    scheduler: str = ""
+
+    def validate(self, key: str) -> None:
+        _check(
+            self.backend in BACKENDS,
+            f"{key}.backend",
+            f"unknown backend {self.backend!r}; expected one of {BACKENDS}",
+        )
+        _check(self.workers >= 1, f"{key}.workers", "must be at least 1")
+
+
+@dataclass(frozen=True)
+class RobotsConfig:
+    """Which robots learn from each other: "evolved" (this config's evolution) or "legacy" (the study's 36)."""
+
+    source: str = "evolved"
+    legacy_path: str = "../shared/legacy"
+
+    def validate(self, key: str) -> None:
+        _check(
+            self.source in ROBOT_SOURCES,
+            f"{key}.source",
+            f"expected one of {ROBOT_SOURCES}, got {self.source!r}",
+        )
+
+
+@dataclass(frozen=True)
+class ProtocolConfig:
+    """The learning protocol (METHOD §6); seconds per stage, Γ values in 1/s."""
+
+    seconds: float = 60.0
+    gammas: tuple[float, ...] = (10.0,)
+    homeostasis: str = "paper"
+    d_window: str = "paper"
+    drive: float = 0.5
+
+    def validate(self, key: str) -> None:
+        _check(
+            self.seconds >= 10.0,
+            f"{key}.seconds",
+            "must be at least 10 s (the protocol needs > 300 frames)",
+        )
+        _check(len(self.gammas) > 0, f"{key}.gammas", "must list at least one value")
+        for g in self.gammas:
+            _check(g > 0, f"{key}.gammas", f"Γ must be positive, got {g}")
+        _check(
+            self.homeostasis in ("paper", "published"),
+            f"{key}.homeostasis",
+            "expected 'paper' or 'published'",
+        )
+        _check(
+            self.d_window in ("paper", "published"),
+            f"{key}.d_window",
+            "expected 'paper' or 'published'",
+        )
+        _check(0 < self.drive <= 2, f"{key}.drive", "must be in (0, 2]")
+
+    @property
+    def n_frames(self) -> int:
+        return int(round(self.seconds / 0.015))
+
+
+@dataclass(frozen=True)
+class EvolutionConfig:
+    """Locomotion evolution with NSGA-III (METHOD §4)."""
+
+    runs: int = 5
+    population: int = 168
+    generations: int = 200
+    partitions: int = 8
+    evaluations: int = 3
+    final_evaluations: int = 15
+    crossover_prob: float = 0.7
+    mutation_gene_prob: float = 0.05
+    stage_seconds: float = 10.0
+    ramp_frames: int = 20
+
+    def validate(self, key: str) -> None:
+        from math import comb
+
+        _check(self.runs >= 1, f"{key}.runs", "must be at least 1")
+        _check(self.generations >= 1, f"{key}.generations", "must be at least 1")
+        _check(self.partitions >= 1, f"{key}.partitions", "must be at least 1")
+        n_dirs = comb(self.partitions + 3, 3)
+        _check(
+            self.population >= n_dirs,
+            f"{key}.population",
+            f"{self.population} is smaller than the {n_dirs} reference directions of {self.partitions} partitions",
+        )
+        _check(self.evaluations >= 1, f"{key}.evaluations", "must be at least 1")
+        _check(self.final_evaluations >= 1, f"{key}.final_evaluations", "must be at least 1")
+        _check(0 <= self.crossover_prob <= 1, f"{key}.crossover_prob", "must be in [0, 1]")
+        _check(0 <= self.mutation_gene_prob <= 1, f"{key}.mutation_gene_prob", "must be in [0, 1]")
+        _check(self.stage_seconds > 0, f"{key}.stage_seconds", "must be positive")
+
+
+@dataclass(frozen=True)
+class FilterEvolutionConfig:
+    """Filter evolution for entrainment (METHOD §5)."""
+
+    population: int = 92
+    generations: int = 100
+    partitions: int = 12
+    crossover_prob: float = 1.0
+    mutation_prob: float = 1.0
+    mutation_gene_prob: float = 0.05
+    jitter_from: int = 50
+    jitter: float = 0.02
+    ratios: tuple[float, ...] = (0.618, 1.0, 1.618)
+    seconds: float = 30.0
+
+    def validate(self, key: str) -> None:
+        from math import comb
+
+        k = len(self.ratios)
+        _check(k >= 1, f"{key}.ratios", "must list at least one ratio")
+        _check(self.generations >= 1, f"{key}.generations", "must be at least 1")
+        n_dirs = comb(self.partitions + k - 1, k - 1)
+        _check(
+            self.population >= n_dirs,
+            f"{key}.population",
+            f"{self.population} is smaller than the {n_dirs} reference directions of {self.partitions} partitions",
+        )
+        _check(0 <= self.jitter < 1, f"{key}.jitter", "must be in [0, 1)")
+        _check(self.seconds > 0, f"{key}.seconds", "must be positive")
+
+
+@dataclass(frozen=True)
+class ExperimentConfig:
+    """One experiment: what runs, at what scale, where its results go."""
+
+    name: str = "experiment"
+    seed: int = 1
+    store: str = ""
+    robots: RobotsConfig = field(default_factory=RobotsConfig)
+    protocol: ProtocolConfig = field(default_factory=ProtocolConfig)
+    evolution: EvolutionConfig = field(default_factory=EvolutionConfig)
+    filter_evolution: FilterEvolutionConfig = field(default_factory=FilterEvolutionConfig)
+    bodies: dict[str, dict[str, Any]] = field(default_factory=dict)
+    runner: RunnerConfig = field(default_factory=RunnerConfig)
+
+    def validate(self, key: str = "") -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if hasattr(value, "validate"):
+                value.validate(f.name)
+        for morph in self.bodies:
+            _check(
+                morph in ("quad", "hex"),
+                f"bodies.{morph}",
+                "expected a section [bodies.quad] or [bodies.hex]",
+            )
+
+
+def _type_name(tp: Any) -> str:
+    return {int: "an integer", float: "a number", str: "a string", bool: "true or false"}.get(
+        tp, str(tp)
+    )
+
+
+def _coerce(value: Any, tp: Any, key: str) -> Any:
+    origin = typing.get_origin(tp)
+    if dataclasses.is_dataclass(tp):
+        if not isinstance(value, dict):
+            raise ConfigError(f"{key}: expected a table [{key}]")
+        return _build(tp, value, key)
+    if origin is tuple:
+        (inner, _ellipsis) = typing.get_args(tp)
+        if not isinstance(value, list):
+            raise ConfigError(f"{key}: expected a list")
+        return tuple(_coerce(v, inner, f"{key}[{i}]") for i, v in enumerate(value))
+    if origin is dict:
+        if not isinstance(value, dict):
+            raise ConfigError(f"{key}: expected a table")
+        return {k: dict(v) if isinstance(v, dict) else v for k, v in value.items()}
+    if origin in (typing.Union, types.UnionType):
+        raise AssertionError("configs use no optional fields")
+    if tp is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key}: expected {_type_name(tp)}, got {value!r}")
+        return value
+    if tp is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{key}: expected {_type_name(tp)}, got {value!r}")
+        return value
+    if tp is float:
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            raise ConfigError(f"{key}: expected {_type_name(tp)}, got {value!r}")
+        return float(value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{key}: expected {_type_name(tp)}, got {value!r}")
+        return value
+    raise AssertionError(f"unsupported config type {tp}")
+
+
+def _build(cls: type, data: dict[str, Any], prefix: str) -> Any:
+    hints = typing.get_type_hints(cls)
+    names = {f.name for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for k, v in data.items():
+        key = f"{prefix}.{k}" if prefix else k
+        if k not in names:
+            raise ConfigError(f"{key}: unknown key")
+        kwargs[k] = _coerce(v, hints[k], key)
+    return cls(**kwargs)
+
+
+def config_from_dict(data: dict[str, Any], source: str = "config") -> ExperimentConfig:
+    """Build and validate a config from parsed TOML."""
+    cfg = _build(ExperimentConfig, data, "")
+    cfg.validate()
+    return cfg
+
+
+def load_config(path: str | Path) -> ExperimentConfig:
+    """Read, parse and validate a TOML experiment file; errors name the file and key."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise ConfigError(f"{path}: config file not found") from None
+    except OSError as exc:
+        raise ConfigError(f"{path}: cannot read ({exc.strerror})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{path}: malformed TOML ({exc})") from None
+    try:
+        return config_from_dict(data, str(path))
+    except ConfigError as exc:
+        raise ConfigError(f"{path}: {exc}") from None

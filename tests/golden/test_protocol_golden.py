@@ -1,0 +1,90 @@
+"""The learning protocol on the kinematic stand-in body against reference/protocol_*.npz."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from coroboree.bodies.standin import StandInBody
+from coroboree.control.controller import Controller
+from coroboree.genome import decode_controller
+from coroboree.social import ProtocolParams, run_pair, sensors_of
+
+pytestmark = pytest.mark.golden
+
+TOL = 1e-9
+
+
+def _cases(reference_dir):
+    return json.loads((reference_dir / "protocol_cases.json").read_text())
+
+
+@pytest.mark.parametrize("index", range(10))
+def test_protocol_case(reference_dir, manifest, index):
+    case = _cases(reference_dir)[index]
+    ref = np.load(reference_dir / case["file"])
+    kind, idx = case["learner"]
+    ind = manifest["individuals"][kind][idx]
+    spec = decode_controller(kind, ind["cpg_body"], ind["filter"])
+    params = ProtocolParams(n_frames=case["nframes"], homeostasis="published")
+    run = run_pair(
+        Controller(spec),
+        StandInBody(spec),
+        ref["teacher_z_raw"],
+        case["seed"],
+        params,
+        direction=case["tilt_learner"],
+        sync_period=case["learner_sync_period_frames"],
+    )
+    assert np.abs(run.z_teacher - ref["learner_input"]).max() <= TOL
+    np.testing.assert_array_equal(sensors_of(run.free.trajectory).T, ref["free_sensors"])
+    np.testing.assert_array_equal(sensors_of(run.sync.trajectory).T, ref["sync_sensors"])
+    if "delays_s" not in case:
+        assert run.delays is None and run.learning is None and run.selfsync is None
+        return
+    d = run.delays
+    assert d is not None
+    assert [[round(lag * 0.015, 9) for lag in lags] for lags in d.lags] == [
+        [round(v, 9) for v in limb] for limb in case["delays_s"]
+    ]
+    assert list(d.thresholds) == case["n_thresh"]
+    np.testing.assert_allclose(d.heights, case["peak_heights"], rtol=0, atol=TOL)
+    wl, ss = run.learning.feedback, run.selfsync.feedback
+    np.testing.assert_array_equal(sensors_of(run.learning.trajectory).T, ref["wl_sensors"])
+    np.testing.assert_array_equal(wl.S.T, ref["wl_S"])
+    np.testing.assert_allclose(
+        wl.weights.T, ref["wl_weights_vs_time"], rtol=0, atol=TOL
+    )  # NaNs must match
+    np.testing.assert_allclose(wl.zsub, ref["wl_feedback"], rtol=0, atol=TOL)
+    np.testing.assert_allclose(wl.w, case["final_weights"], rtol=0, atol=TOL)
+    np.testing.assert_array_equal(sensors_of(run.selfsync.trajectory).T, ref["ss_sensors"])
+    np.testing.assert_array_equal(ss.S.T, ref["ss_S"])
+    np.testing.assert_allclose(ss.zsub, ref["ss_feedback"], rtol=0, atol=TOL)
+    np.testing.assert_allclose(ss.threshold, ref["ss_threshold_vs_time"], rtol=0, atol=TOL)
+
+
+def test_the_paper_homeostasis_rule_differs_from_the_published_one(reference_dir, manifest):
+    """Eq. 11 of the paper and the authors' code disagree below E/k; both are selectable."""
+    case = _cases(reference_dir)[0]
+    ref = np.load(reference_dir / case["file"])
+    kind, idx = case["learner"]
+    ind = manifest["individuals"][kind][idx]
+    spec = decode_controller(kind, ind["cpg_body"], ind["filter"])
+    out = {}
+    for rule in ("paper", "published"):
+        params = ProtocolParams(n_frames=case["nframes"], homeostasis=rule)
+        run = run_pair(
+            Controller(spec),
+            StandInBody(spec),
+            ref["teacher_z_raw"],
+            case["seed"],
+            params,
+            direction=case["tilt_learner"],
+            sync_period=case["learner_sync_period_frames"],
+        )
+        out[rule] = run.selfsync.feedback.threshold
+    lowered = np.nanmin(out["published"]) < 1.0
+    assert lowered, "this case should drive the threshold down (feedback below E/k)"
+    assert not np.allclose(out["paper"], out["published"], equal_nan=True)
