@@ -279,7 +279,209 @@ def bench(
             "(one process; physics = recorded joint targets replayed; ratio = closed loop / physics)"
         )
         return
+    if what == "pairs":
+        from coroboree.api import robot_set
+        from coroboree.config import load_config
+
+        cfg = load_config(config) if config is not None else load_config(Path("configs/quick.toml"))
+        chosen = robot_set(cfg, st, robots or "quad_01,quad_05,hex_03,hex_08")
+        r = B.bench_pairs(cfg, st, chosen, pairs)
+        if json_out:
+            typer.echo(
+                json.dumps(
+                    {
+                        **r.__dict__,
+                        "frames_per_second": r.frames_per_second,
+                        "projected_sweep_seconds": r.projected_sweep_seconds,
+                    },
+                    indent=1,
+                )
+            )
+            return
+        typer.echo(
+            f"{r.pairs} pairs x 3 stages x {cfg.protocol.n_frames} frames in {r.seconds:.1f} s on one core: "
+            f"{r.frames_per_second:.0f} frames/s, {r.seconds / r.pairs:.2f} s per pair"
+        )
+        typer.echo(
+            f"projected: {r.sweep_pairs} pairs on {r.workers} workers in {r.projected_sweep_seconds / 60:.1f} min "
+            "(the learner's free stage is its stored free run)"
+        )
+        return
     raise CoroError(f"unknown benchmark {what!r}; expected 'bodies' or 'pairs'")
+
+
+ConfigArg = Annotated[Path, typer.Argument(help="Experiment TOML, e.g. configs/quick.toml.")]
+WorkersOpt = Annotated[
+    int | None, typer.Option("--workers", help="Worker processes (default: the config's).")
+]
+RobotsOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--robots", help="'legacy' (the study's 36 on our bodies), 'evolved', or robot ids a,b,c."
+    ),
+]
+
+
+def _load(config: Path, store: Path | None, workers: int | None = None):
+    import dataclasses
+    import os
+
+    from coroboree.config import load_config
+    from coroboree.errors import ConfigError
+    from coroboree.store import STORE_ENV, Store
+
+    cfg = load_config(config)
+    if workers is not None:
+        if workers < 1:
+            raise ConfigError("--workers must be at least 1")
+        cfg = dataclasses.replace(cfg, runner=dataclasses.replace(cfg.runner, workers=workers))
+    if store is not None:
+        st = Store(store)
+    elif os.environ.get(STORE_ENV):
+        st = Store()
+    else:
+        st = Store(cfg.store or None)
+    return cfg, st
+
+
+def _free_table(free) -> None:
+    typer.echo(
+        f"{'robot':10s} {'body':5s} {'input':>7s} {'period s':>9s} {'stab':>6s} {'forward m':>10s}  steps/period per foot"
+    )
+    for r in free.robots:
+        s = free.summaries.get(r.robot_id)
+        if s is None:
+            typer.echo(f"{r.robot_id:10s} {r.morphology:5s}  (failed)")
+            continue
+        flag = "  foot-dragger" if s["dragger"] else ""
+        steps = " ".join(f"{v:.2f}" for v in s["steps_per_period"])
+        typer.echo(
+            f"{r.robot_id:10s} {r.morphology:5s} {s['mean_input']:7.2f} {s['period_s']:9.3f} "
+            f"{s['stability']:6.3f} {s['forward_m']:10.2f}  {steps}{flag}"
+        )
+    typer.echo(
+        f"{len(free.kept)} of {len(free.robots)} robots step (mean input > 0.5); {len(free.draggers)} foot-dragger(s) left out"
+    )
+
+
+def _report_failures(report, what: str) -> bool:
+    for label, key, err in report.failed:
+        typer.echo(f"coro: {what} {label} ({key[:12]}) failed: {err}", err=True)
+    for label, key, err in report.skipped_failed:
+        typer.echo(
+            f"coro: {what} {label} ({key[:12]}) failed earlier and was not retried (use --resume): {err}",
+            err=True,
+        )
+    return not report.ok
+
+
+@app.command("record-free")
+@handles_errors
+def record_free(
+    config: ConfigArg,
+    robots: RobotsOpt = None,
+    workers: WorkersOpt = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Each robot's free run: its teacher signal, period, stability and mean input (foot-draggers flagged)."""
+    from coroboree import api
+
+    cfg, st = _load(config, store, workers)
+    free = api.record_free(cfg, st, robots)
+    _free_table(free)
+    if _report_failures(free.report, "free run"):
+        raise typer.Exit(1)
+
+
+@app.command("pairs")
+@handles_errors
+def pairs(
+    config: ConfigArg,
+    gamma: Annotated[
+        str | None,
+        typer.Option("--gamma", help="Γ values in 1/s, comma-separated (default: the config's)."),
+    ] = None,
+    robots: RobotsOpt = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Also retry pairs that failed before.")
+    ] = False,
+    workers: WorkersOpt = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Every teacher x learner pair through the learning protocol, one job per pair; done pairs are skipped."""
+    from coroboree import api
+    from coroboree.errors import CoroError
+
+    cfg, st = _load(config, store, workers)
+    gammas = None
+    if gamma is not None:
+        try:
+            gammas = tuple(float(g) for g in gamma.split(",") if g.strip())
+        except ValueError:
+            raise CoroError(f"--gamma expects numbers like 5,10,15,20, got {gamma!r}") from None
+        if not gammas:
+            raise CoroError("--gamma lists no value")
+    result = api.run_pairs(cfg, st, gammas, robots, resume)
+    _free_table(result.free)
+    bad = _report_failures(result.free.report, "free run")
+    for g, rep, key in result.sweeps:
+        bad |= _report_failures(rep, "pair")
+        state = f"sweep {key[:12]}" if key else "sweep incomplete"
+        typer.echo(
+            f"Γ={g:g}: {rep.total} pairs, {rep.already_done} already done, {rep.ran} run, {len(rep.failed)} failed; {state}"
+        )
+    if bad:
+        raise typer.Exit(1)
+
+
+@app.command("learn")
+@handles_errors
+def learn(
+    teacher: Annotated[str, typer.Argument(help="Teacher robot id (or genotype file).")],
+    learner: Annotated[str, typer.Argument(help="Learner robot id (or genotype file).")],
+    config: Annotated[Path, typer.Option("--config", help="Experiment TOML.")] = Path(
+        "configs/quick.toml"
+    ),
+    gamma: Annotated[float, typer.Option("--gamma", help="LIF decay Γ, 1/s.")] = 10.0,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Write the pair's figure to this PNG.")
+    ] = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """One teacher-learner pair through the protocol, with its autocorrelations, feedback, weights and threshold."""
+    from coroboree import api
+
+    cfg, st = _load(config, store)
+    out = api.learn_pair(cfg, st, teacher, learner, gamma)
+    row = out.row
+    typer.echo(f"{row['teacher']} -> {row['learner']}  Γ={gamma:g}  status: {row['status']}")
+    for k in (
+        "mean_input",
+        "free_period",
+        "sync_period",
+        "learn_period",
+        "sync_stability",
+        "learn_stability",
+        "d_sync_free",
+        "d_sync_target",
+        "d_learn_free",
+        "d_learn_target",
+        "d_feedback_target",
+        "mean_feedback",
+    ):
+        v = row.get(k)
+        typer.echo(f"  {k:18s} {'–' if v is None else f'{v:.4f}'}")
+    if row.get("weights") is not None:
+        typer.echo("  weights            " + " ".join(f"{w:.3f}" for w in row["weights"]))
+        typer.echo("  thresholds         " + " ".join(str(t) for t in row["thresholds"]))
+    if plot is not None:
+        from coroboree.report.pairplot import plot_pair
+
+        plot_pair(out.row, out.traces, plot)
+        typer.echo(f"plot: {plot}")
 
 
 def main() -> None:

@@ -15,7 +15,7 @@ from coroboree.store import JobRecord, JobSpec, Store
 
 LEGACY_ROBOTS = "legacy-robots"
 LEGACY_PAIRS = "legacy-pairs"
-PAIR_KINDS = (LEGACY_PAIRS,)
+PAIR_KINDS = (LEGACY_PAIRS, "pair-sweep")
 
 
 @dataclass(frozen=True)
@@ -140,3 +140,231 @@ def analyze(store: Store) -> list[SweepStats]:
         )
     results = [SweepStats(rec.kind, rec.key, analysis.sweep_statistics(df)) for rec, df in sweeps]
     return sorted(results, key=lambda r: (r.kind, r.stats["gamma"], r.key))
+
+
+# --- record-free and pairs ------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class FreeRunsResult:
+    """The free runs of a robot set: robots, their record-free keys and summaries."""
+
+    robots: tuple[Any, ...]
+    keys: dict[str, str]
+    summaries: dict[str, dict[str, Any]]
+    report: Any
+
+    @property
+    def kept(self) -> list[Any]:
+        return [
+            r
+            for r in self.robots
+            if r.robot_id in self.summaries and not self.summaries[r.robot_id]["dragger"]
+        ]
+
+    @property
+    def draggers(self) -> list[Any]:
+        return [
+            r
+            for r in self.robots
+            if r.robot_id in self.summaries and self.summaries[r.robot_id]["dragger"]
+        ]
+
+
+def robot_set(cfg: Any, store: Store, source: str | None = None) -> list[Any]:
+    """The robots a config's sweep uses: 'legacy', 'evolved', or comma-separated robot ids."""
+    from coroboree.robots import find_robot, robots_in_store
+
+    source = source or cfg.robots.source
+    if source == "legacy":
+        robots = robots_in_store(store, (LEGACY_ROBOTS,))
+        if not robots:
+            import_legacy(Path(cfg.robots.legacy_path), store)
+            robots = robots_in_store(store, (LEGACY_ROBOTS,))
+        return robots
+    if source == "evolved":
+        robots = robots_in_store(store, ("robots",))
+        if not robots:
+            raise CoroError(
+                f"no evolved robots in the store {store.root} (run 'coro evolve', 'coro select' and 'coro filter-evolve')"
+            )
+        return robots
+    ids = [s.strip() for s in source.split(",") if s.strip()]
+    if len(ids) < 2:
+        raise CoroError(
+            f"--robots needs 'legacy', 'evolved' or at least two robot ids, got {source!r}"
+        )
+    if len(set(ids)) != len(ids):
+        raise CoroError(f"--robots lists a robot twice: {source!r}")
+    legacy = Path(cfg.robots.legacy_path)
+    if not robots_in_store(store, (LEGACY_ROBOTS,)) and legacy.is_dir():
+        import_legacy(legacy, store)  # the study's robots are a pure import: make them available
+    return [find_robot(store, i) for i in ids]
+
+
+def record_free(
+    cfg: Any, store: Store, source: str | None = None, progress: bool = True
+) -> FreeRunsResult:
+    """Run (or find) every robot's free run; draggers are flagged."""
+    from coroboree.freerun import FreeRunSettings, compute_free, free_spec, load_free
+    from coroboree.jobs import Job, run_jobs
+
+    robots = robot_set(cfg, store, source)
+    settings = FreeRunSettings(seconds=cfg.protocol.seconds, drive=cfg.protocol.drive)
+    specs = {r.robot_id: free_spec(r, settings, cfg.bodies) for r in robots}
+    jobs = [
+        Job(specs[r.robot_id], compute_free, (specs[r.robot_id], cfg.bodies), r.robot_id)
+        for r in robots
+    ]
+    report = run_jobs(store, jobs, cfg.runner, "record-free", retry_failed=True, progress=progress)
+    summaries = {}
+    for r in robots:
+        rec = store.record(specs[r.robot_id].kind, specs[r.robot_id].key)
+        if rec is not None:
+            summaries[r.robot_id] = load_free(store, rec).summary
+    return FreeRunsResult(tuple(robots), {k: s.key for k, s in specs.items()}, summaries, report)
+
+
+def protocol_for(cfg: Any, gamma: float) -> Any:
+    from coroboree.social import ProtocolParams
+
+    p = cfg.protocol
+    try:
+        return ProtocolParams(
+            n_frames=p.n_frames, gamma=gamma, homeostasis=p.homeostasis, drive=p.drive
+        )
+    except ValueError as exc:
+        raise CoroError(str(exc)) from None
+
+
+@dataclass(frozen=True)
+class PairsResult:
+    """What `coro pairs` did: the free runs, per Γ the pair report and the sweep key (None if incomplete)."""
+
+    free: FreeRunsResult
+    sweeps: tuple[tuple[float, Any, str | None], ...]
+
+    @property
+    def ok(self) -> bool:
+        return self.free.report.ok and all(rep.ok for _, rep, _ in self.sweeps)
+
+
+def pair_jobs(cfg: Any, store: Store, free: FreeRunsResult, gamma: float) -> list[Any]:
+    from coroboree.jobs import Job
+    from coroboree.pairs import compute_pair, pair_spec
+
+    protocol = protocol_for(cfg, gamma)
+    kept = free.kept
+    root = str(store.root.resolve())
+    jobs = []
+    for t in kept:
+        for learner in kept:
+            if t.robot_id == learner.robot_id:
+                continue
+            spec = pair_spec(
+                t.robot_id,
+                free.keys[t.robot_id],
+                learner.robot_id,
+                free.keys[learner.robot_id],
+                protocol,
+                cfg.protocol.d_window,
+            )
+            jobs.append(
+                Job(
+                    spec,
+                    compute_pair,
+                    (root, spec, cfg.bodies),
+                    f"{t.robot_id}->{learner.robot_id}",
+                )
+            )
+    return jobs
+
+
+def run_pairs(
+    cfg: Any,
+    store: Store,
+    gammas: tuple[float, ...] | None = None,
+    source: str | None = None,
+    resume: bool = False,
+    progress: bool = True,
+) -> PairsResult:
+    """The all-pairs sweep for each Γ; skips done pairs, retries failed ones only with ``resume``."""
+    from coroboree.jobs import Job, run_jobs
+    from coroboree.pairs import compute_sweep, sweep_spec
+
+    gammas = tuple(gammas or cfg.protocol.gammas)
+    for g in gammas:
+        if not g > 0:
+            raise CoroError(f"Γ must be positive, got {g}")
+    free = record_free(cfg, store, source, progress)
+    if len(free.kept) < 2:
+        raise CoroError(
+            f"fewer than two robots step (mean input > 0.5): {len(free.kept)} of {len(free.robots)}"
+        )
+    out = []
+    for gamma in gammas:
+        jobs = pair_jobs(cfg, store, free, gamma)
+        rep = run_jobs(
+            store, jobs, cfg.runner, f"pairs Γ={gamma:g}", retry_failed=resume, progress=progress
+        )
+        sweep_key = None
+        if rep.ok:
+            settings = {
+                "protocol": jobs[0].spec.params["protocol"],
+                "d_window": cfg.protocol.d_window,
+            }
+            spec = sweep_spec(gamma, [j.spec.key for j in jobs], settings)
+            root = str(store.root.resolve())
+            run_jobs(
+                store,
+                [Job(spec, compute_sweep, (root, spec), f"sweep Γ={gamma:g}")],
+                cfg.runner,
+                "sweep",
+                progress=False,
+            )
+            if store.status(spec) == "done":
+                sweep_key = spec.key
+        out.append((gamma, rep, sweep_key))
+    return PairsResult(free, tuple(out))
+
+
+@dataclass(frozen=True)
+class LearnResult:
+    row: dict[str, Any]
+    traces: dict[str, Any]
+    pair_key: str
+
+
+def learn_pair(cfg: Any, store: Store, teacher: str, learner: str, gamma: float) -> LearnResult:
+    """One pair in this process; its row and traces are stored (pair and pair-trace jobs)."""
+    from coroboree import schemas
+    from coroboree.pairs import TRACE_KIND, pair_spec, simulate_pair, trace_table
+
+    if not gamma > 0:
+        raise CoroError(f"Γ must be positive, got {gamma}")
+    if teacher == learner:
+        raise CoroError(f"the teacher and the learner are the same robot ({teacher})")
+    free = record_free(cfg, store, f"{teacher},{learner}", progress=False)
+    if not free.report.ok:
+        label, _, err = (free.report.failed + free.report.skipped_failed)[0]
+        raise CoroError(f"the free run of {label} failed: {err}")
+    t_id, l_id = (r.robot_id for r in free.robots)
+    spec = pair_spec(
+        t_id,
+        free.keys[t_id],
+        l_id,
+        free.keys[l_id],
+        protocol_for(cfg, gamma),
+        cfg.protocol.d_window,
+    )
+    row, traces = simulate_pair(store, spec, cfg.bodies)
+    if store.status(spec) != "done":
+        store.write_job(
+            spec,
+            {"pair": schemas.table_from_rows([row], schemas.PAIRS)},
+            info={"label": f"{t_id}->{l_id}"},
+        )
+    trace_spec = JobSpec(TRACE_KIND, {"pair": spec.key}, inputs={"pair": spec.key})
+    if store.status(trace_spec) != "done":
+        store.write_job(trace_spec, {"trace": trace_table(traces)})
+    return LearnResult(row, traces, spec.key)

@@ -95,3 +95,48 @@ def demo_robot(morphology: str, seed: int = 7) -> Robot:
         tuple(int(g) for g in rng.integers(1, 11, layout.filter_genes)),
         "random",
     )
+
+
+@dataclass(frozen=True)
+class PairsBench:
+    """Pairs run in one process and the projection to a sweep."""
+
+    pairs: int
+    frames: int
+    seconds: float
+    sweep_pairs: int
+    workers: int
+
+    @property
+    def frames_per_second(self) -> float:
+        return self.frames / self.seconds
+
+    @property
+    def projected_sweep_seconds(self) -> float:
+        """Wall time of ``sweep_pairs`` pairs on ``workers`` cores at this rate."""
+        return self.sweep_pairs * (self.seconds / self.pairs) / self.workers
+
+
+def bench_pairs(
+    cfg, store, robots: list[Robot], n_pairs: int, sweep_pairs: int = 930
+) -> PairsBench:
+    """Time ``n_pairs`` pair jobs (three simulated stages each) in this process, free runs excluded."""
+    import dataclasses
+
+    from coroboree import api
+    from coroboree.config import RunnerConfig
+    from coroboree.pairs import simulate_pair
+
+    seq = dataclasses.replace(cfg, runner=RunnerConfig(backend="sequential", workers=1))
+    ids = ",".join(r.robot_id for r in robots)
+    free = api.record_free(seq, store, ids, progress=False)
+    jobs = api.pair_jobs(seq, store, free, cfg.protocol.gammas[0])[:n_pairs]
+    if not jobs:
+        raise ValueError("no pairs to time")
+    simulate_pair(store, jobs[0].spec, cfg.bodies)  # warm up: compile, build models
+    t = time.perf_counter()
+    for job in jobs:
+        simulate_pair(store, job.spec, cfg.bodies)
+    wall = time.perf_counter() - t
+    frames = len(jobs) * 3 * cfg.protocol.n_frames
+    return PairsBench(len(jobs), frames, wall, sweep_pairs, cfg.runner.workers)

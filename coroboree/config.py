@@ -134,7 +134,7 @@ class FilterEvolutionConfig:
     """Filter evolution for entrainment (METHOD §5)."""
 
     population: int = 92
-    generations: int = 100
+    generations: int = 150
     partitions: int = 12
     crossover_prob: float = 1.0
     mutation_prob: float = 1.0

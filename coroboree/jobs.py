@@ -1,0 +1,176 @@
+"""Running content-addressed jobs: skip what is done, run the rest in parallel, record failures.
+
+A :class:`Job` pairs a :class:`~coroboree.store.JobSpec` with a top-level
+function that computes its tables. :func:`run_jobs` checks every job's status
+in the store, runs the missing ones on joblib workers — each worker writes its
+own result into the store, so durability never depends on results streaming
+back — and shows a progress bar that counts done / total, including jobs that
+were done before.
+"""
+
+from __future__ import annotations
+
+import os
+import traceback
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pyarrow as pa
+
+from coroboree.config import RunnerConfig
+from coroboree.errors import CoroError
+from coroboree.store import JobSpec, Store
+
+Compute = Callable[..., dict[str, pa.Table]]
+
+
+@dataclass(frozen=True)
+class Job:
+    """One job: what it is (spec), how to compute it (fn, args), what to call it (label)."""
+
+    spec: JobSpec
+    fn: Compute
+    args: tuple[Any, ...] = ()
+    label: str = ""
+    info: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RunReport:
+    """What a run of jobs did."""
+
+    total: int
+    already_done: int
+    ran: int
+    failed: tuple[tuple[str, str, str], ...]  # (label, key, error)
+    skipped_failed: tuple[tuple[str, str, str], ...]  # failed before, not retried
+
+    @property
+    def ok(self) -> bool:
+        return not self.failed and not self.skipped_failed
+
+
+def execute(store_root: str, job: Job) -> tuple[str, str, str]:
+    """Compute one job and write it into the store (runs on a worker). Returns (key, status, error)."""
+    store = Store(store_root)
+    try:
+        tables = job.fn(*job.args)
+        store.write_job(job.spec, tables, info={"label": job.label, **job.info})
+        return job.spec.key, "done", ""
+    except Exception as exc:  # a failing job must not stop the others
+        message = f"{type(exc).__name__}: {exc}"
+        store.record_failure(job.spec, message + "\n" + traceback.format_exc(limit=8))
+        return job.spec.key, "failed", message
+
+
+def parallel(runner: RunnerConfig, n_tasks: int):
+    """A joblib.Parallel for ``runner`` (sequential when there is one task or one worker)."""
+    import joblib
+
+    workers = max(1, min(runner.workers, n_tasks))
+    if runner.backend == "sequential" or workers == 1:
+        return joblib.Parallel(n_jobs=1, backend="sequential", return_as="generator_unordered")
+    if runner.backend == "dask":
+        try:
+            from dask.distributed import Client  # noqa: F401
+        except ImportError:
+            raise CoroError(
+                "the dask backend needs dask[distributed] (pip install 'dask[distributed]')"
+            ) from None
+    if runner.backend == "ray":
+        try:
+            from ray.util.joblib import register_ray
+
+            register_ray()
+        except ImportError:
+            raise CoroError("the ray backend needs ray (pip install 'ray')") from None
+    return joblib.Parallel(
+        n_jobs=workers, backend=runner.backend, return_as="generator_unordered", batch_size=1
+    )
+
+
+def run_jobs(
+    store: Store,
+    jobs: Sequence[Job],
+    runner: RunnerConfig,
+    desc: str,
+    retry_failed: bool = True,
+    progress: bool = True,
+) -> RunReport:
+    """Run every job of ``jobs`` that is not done; see the module docstring."""
+    from tqdm import tqdm
+
+    unique: dict[str, Job] = {}
+    for job in jobs:
+        unique.setdefault(job.spec.key, job)
+    todo: list[Job] = []
+    skipped: list[tuple[str, str, str]] = []
+    done = 0
+    for job in unique.values():
+        status = store.status(job.spec)
+        if status == "done":
+            done += 1
+        elif status == "failed" and not retry_failed:
+            err = _failure_message(store, job.spec)
+            skipped.append((job.label, job.spec.key, err))
+        else:
+            todo.append(job)
+    failed: list[tuple[str, str, str]] = []
+    labels = {job.spec.key: job.label for job in todo}
+    bar = tqdm(
+        total=len(unique),
+        initial=done,
+        desc=desc,
+        unit="job",
+        disable=not progress,
+        dynamic_ncols=True,
+    )
+    try:
+        if todo:
+            root = str(Path(store.root).resolve())
+            store.root.mkdir(parents=True, exist_ok=True)
+            with _single_threaded_numerics():
+                for key, status, err in parallel(runner, len(todo))(
+                    _delayed(root, job) for job in todo
+                ):
+                    if status == "failed":
+                        failed.append((labels[key], key, err))
+                        bar.set_postfix_str(f"{len(failed)} failed")
+                    bar.update(1)
+    finally:
+        bar.close()
+    return RunReport(len(unique), done, len(todo), tuple(failed), tuple(skipped))
+
+
+def _delayed(root: str, job: Job):
+    import joblib
+
+    return joblib.delayed(execute)(root, job)
+
+
+def _failure_message(store: Store, spec: JobSpec) -> str:
+    for rec in store.failures(spec.kind):
+        if rec.get("key") == spec.key:
+            return str(rec.get("error", "")).splitlines()[0]
+    return ""
+
+
+class _single_threaded_numerics:
+    """Keep BLAS in each worker to one thread: the parallelism is across jobs."""
+
+    def __enter__(self) -> None:
+        self._old = {
+            k: os.environ.get(k)
+            for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+        }
+        for k in self._old:
+            os.environ.setdefault(k, "1")
+
+    def __exit__(self, *exc: object) -> None:
+        for k, v in self._old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v

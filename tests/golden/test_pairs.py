@@ -1,0 +1,147 @@
+"""The pair sweep at a tiny scale on three of the study's robots: run, resume, fail, analyze."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+
+from coroboree import api, pairs
+from coroboree.config import RunnerConfig, load_config
+from coroboree.schemas import PAIRS
+from coroboree.store import Store
+
+pytestmark = pytest.mark.golden
+
+ROBOTS = "quad_01,quad_05,hex_03"
+
+
+def coro(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "coroboree.cli", *args], capture_output=True, text=True, timeout=600
+    )
+
+
+@pytest.fixture(scope="module")
+def config(legacy_dir, tmp_path_factory) -> Path:
+    path = tmp_path_factory.mktemp("cfg") / "tiny.toml"
+    path.write_text(
+        f'name = "tiny"\n[robots]\nsource = "legacy"\nlegacy_path = "{legacy_dir}"\n'
+        "[protocol]\nseconds = 10.0\ngammas = [10.0]\n"
+    )
+    return path
+
+
+@pytest.fixture(scope="module")
+def swept(config, tmp_path_factory) -> Path:
+    store = tmp_path_factory.mktemp("store")
+    r = coro("pairs", str(config), "--robots", ROBOTS, "--store", str(store))
+    assert r.returncode == 0, r.stderr
+    assert "6 pairs, 0 already done, 6 run, 0 failed" in r.stdout
+    return store
+
+
+def test_sweep_table(swept):
+    (path,) = list((swept / "jobs" / "pair-sweep").rglob("pairs.parquet"))
+    table = pq.read_table(path)
+    assert table.schema.equals(PAIRS, check_metadata=False)
+    rows = table.to_pylist()
+    assert len(rows) == 6
+    assert {(r["teacher"], r["learner"]) for r in rows} == {
+        (t, lr) for t in ROBOTS.split(",") for lr in ROBOTS.split(",") if t != lr
+    }
+    for r in rows:
+        assert r["status"] in ("learned", "no_delays")
+        assert r["d_sync_free"] >= 0 and 0 <= r["sync_stability"] <= 1
+        if r["status"] == "learned":
+            assert len(r["weights"]) == len(r["delays_s"]) == len(r["thresholds"])
+            assert r["d_learn_free"] is not None and r["mean_feedback"] is not None
+        else:
+            assert r["d_learn_free"] is None and r["weights"] is None
+
+
+def test_a_finished_sweep_runs_nothing(swept, config):
+    r = coro("pairs", str(config), "--robots", ROBOTS, "--store", str(swept))
+    assert r.returncode == 0 and "6 pairs, 6 already done, 0 run" in r.stdout
+
+
+def test_analyze_reads_our_sweep(swept):
+    r = coro("analyze", "--store", str(swept), "--json")
+    assert r.returncode == 0, r.stderr
+    ours = [s for s in json.loads(r.stdout) if s["n_pairs"] == 6]
+    assert len(ours) == 1 and ours[0]["n_robots"] == 3
+
+
+def test_failed_pair_is_recorded_and_retried_only_with_resume(config, tmp_path, monkeypatch):
+    cfg = dataclasses.replace(
+        load_config(config), runner=RunnerConfig(backend="sequential", workers=1)
+    )
+    st = Store(tmp_path)
+    real = pairs.simulate_pair
+    calls = []
+
+    def flaky(store, spec, bodies):
+        calls.append(spec.params["teacher_id"] + "->" + spec.params["learner_id"])
+        if calls[-1] == "hex_03->quad_01":
+            raise RuntimeError("injected failure")
+        return real(store, spec, bodies)
+
+    monkeypatch.setattr(pairs, "simulate_pair", flaky)
+    res = api.run_pairs(cfg, st, source=ROBOTS, progress=False)
+    (_, rep, key) = res.sweeps[0]
+    assert [f[0] for f in rep.failed] == ["hex_03->quad_01"] and "injected failure" in rep.failed[
+        0
+    ][2]
+    assert rep.ran == 6 and key is None and not res.ok
+    calls.clear()
+    res = api.run_pairs(cfg, st, source=ROBOTS, progress=False)
+    assert calls == [] and not res.ok
+    monkeypatch.setattr(pairs, "simulate_pair", lambda *a: (calls.append("retry"), real(*a))[1])
+    res = api.run_pairs(cfg, st, source=ROBOTS, resume=True, progress=False)
+    assert calls == ["retry"] and res.ok and res.sweeps[0][2] is not None
+
+
+def test_learn_one_pair_with_its_figure(config, tmp_path):
+    png = tmp_path / "pair.png"
+    r = coro(
+        "learn",
+        "quad_01",
+        "hex_03",
+        "--config",
+        str(config),
+        "--store",
+        str(tmp_path / "s"),
+        "--plot",
+        str(png),
+    )
+    assert r.returncode == 0, r.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+
+
+@pytest.mark.parametrize(
+    "args,needle",
+    [
+        (["pairs", "{cfg}", "--robots", "quad_01,nobody"], "unknown robot 'nobody'"),
+        (["pairs", "{cfg}", "--robots", "quad_01,quad_01"], "lists a robot twice"),
+        (["pairs", "{cfg}", "--robots", ROBOTS, "--gamma", "0"], "Γ must be positive"),
+        (["pairs", "{cfg}", "--robots", ROBOTS, "--gamma", "ten"], "--gamma expects numbers"),
+        (["learn", "quad_01", "quad_01", "--config", "{cfg}"], "the same robot"),
+        (
+            ["learn", "quad_01", "hex_03", "--config", "{cfg}", "--gamma", "-1"],
+            "Γ must be positive",
+        ),
+    ],
+)
+def test_bad_input_is_one_line(config, tmp_path, args, needle):
+    r = coro(*[a.replace("{cfg}", str(config)) for a in args], "--store", str(tmp_path))
+    assert r.returncode == 1, (r.stdout, r.stderr)
+    assert (
+        needle in r.stderr
+        and len(r.stderr.strip().splitlines()) == 1
+        and "Traceback" not in r.stderr
+    )

@@ -1,0 +1,161 @@
+"""MuJoCo bodies: models, determinism, the compiled loop equal to the readable one, robustness."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from coroboree.bodies.mujoco_body import MujocoBody, substeps_per_frame
+from coroboree.bodies.registry import body_params
+from coroboree.bodies.standin import StandInBody
+from coroboree.control.controller import Controller
+from coroboree.episode import SimulationError, run_episode
+from coroboree.errors import ConfigError
+from coroboree.genome import decode_controller
+from coroboree.social import Delays, LIFFeedback, ProtocolParams
+from tests.conftest import random_genotypes
+
+FIELDS = (
+    "events",
+    "contacts",
+    "motor",
+    "filter_out",
+    "actions",
+    "height",
+    "x",
+    "y",
+    "heading",
+    "side_tilt",
+    "front_tilt",
+    "filter_input",
+)
+
+
+def same(a, b) -> bool:
+    return all(np.array_equal(getattr(a, f), getattr(b, f)) for f in FIELDS)
+
+
+def _spec(morph: str, seed: int):
+    cb, f = random_genotypes(morph, seed)
+    return decode_controller(morph, cb, f)
+
+
+def stepping_spec(morph: str):
+    """The first seeded random robot whose feet step at least 30 times in 300 frames."""
+    body = MujocoBody(morph)
+    for seed in range(100, 200):
+        spec = _spec(morph, seed)
+        if run_episode(Controller(spec), body, 300, seed=1).events.sum() >= 30:
+            return spec
+    raise AssertionError("no stepping random robot found")
+
+
+@pytest.mark.parametrize("morph,m", [("quad", 4), ("hex", 6)])
+def test_model_layout(morph, m):
+    body = MujocoBody(morph)
+    assert body.n_limbs == m and body.model.nu == 3 * m and body.n_substeps == 3
+    assert len(body.touch_adr) == m and body.obs_size == 6 + m
+    assert body.standing_height > 0.05
+
+
+def test_frame_must_be_a_whole_number_of_steps():
+    assert substeps_per_frame(0.005) == 3
+    with pytest.raises(ValueError, match="whole number"):
+        substeps_per_frame(0.004)
+
+
+@pytest.mark.parametrize("morph", ["quad", "hex"])
+def test_same_seed_same_trajectory_other_seed_other(morph):
+    spec = _spec(morph, 11)
+    body = MujocoBody(morph)
+    a = run_episode(Controller(spec), body, 300, seed=5)
+    b = run_episode(Controller(spec), body, 300, seed=5)
+    c = run_episode(Controller(spec), body, 300, seed=6)
+    assert same(a, b)
+    assert not np.array_equal(a.motor, c.motor)
+
+
+@pytest.mark.parametrize("morph", ["quad", "hex"])
+def test_compiled_loop_equals_the_python_loop(morph):
+    spec = _spec(morph, 12)
+    body, ctl = MujocoBody(morph), Controller(spec)
+    z = np.where(np.arange(400) % 17 == 0, 50.0, 0.0)
+    for kw in (
+        {},
+        {"inputs": z},
+        {"drive": np.linspace(1.0, 0.5, 400), "direction": -1.0 if morph == "hex" else -0.015},
+    ):
+        a = run_episode(ctl, body, 400, seed=3, engine="python", **kw)
+        b = run_episode(ctl, body, 400, seed=3, engine="compiled", **kw)
+        assert same(a, b), kw
+
+
+@pytest.mark.parametrize("morph", ["quad", "hex"])
+@pytest.mark.parametrize("learning", [True, False])
+def test_compiled_feedback_equals_the_python_feedback(morph, learning):
+    spec = stepping_spec(morph)
+    m = spec.layout.n_limbs
+    body, ctl = MujocoBody(morph), Controller(spec)
+    params = ProtocolParams(n_frames=700, homeostasis="paper")
+    delays = Delays(tuple(tuple(range(2, 40, 3)) for _ in range(m)), (0.1,) * m, (1,) * m)
+    teacher = 0.5 + 0.5 * np.sin(np.arange(700) / 5.0)  # weak input: random robots keep stepping
+    out = []
+    for engine in ("python", "compiled"):
+        fb = LIFFeedback(
+            delays,
+            np.full(m, 0.4),
+            spec.filter.decay,
+            params,
+            teacher=teacher if learning else None,
+            teacher_mean=None if learning else 12.0,
+        )
+        traj = run_episode(ctl, body, 700, seed=4, feedback=fb, engine=engine)
+        out.append((traj, fb))
+    (ta, fa), (tb, fb) = out
+    assert same(ta, tb)
+    for name in ("S", "zsub", "w", "state"):
+        assert np.array_equal(getattr(fa, name), getattr(fb, name)), name
+    assert np.array_equal(fa.weights, fb.weights, equal_nan=True)
+    assert np.array_equal(fa.threshold, fb.threshold, equal_nan=True)
+    assert fa.S.any()
+
+
+@pytest.mark.parametrize("morph", ["quad", "hex"])
+def test_random_controllers_neither_explode_nor_sink(morph):
+    body = MujocoBody(morph)
+    for seed in range(20, 24):
+        traj = run_episode(Controller(_spec(morph, seed)), body, 400, seed=seed)
+        assert np.isfinite(traj.x).all() and np.isfinite(traj.motor).all()
+        assert traj.height.min() > 0.0
+        assert np.abs(traj.x[-1]) < 10 and np.abs(traj.y[-1]) < 10
+
+
+def test_an_unstable_simulation_raises_with_robot_and_frame():
+    params = dataclasses.replace(body_params("quad"), kp=1e9)
+    body = MujocoBody("quad", params)
+    with pytest.raises(SimulationError, match=r"stiff-quad: simulation unstable at frame \d+"):
+        run_episode(Controller(_spec("quad", 14)), body, 400, seed=1, label="stiff-quad")
+
+
+def test_body_overrides_are_validated():
+    assert body_params("hex", {"kp": 20}).kp == 20.0
+    assert body_params("quad", {"torso_size": [0.5, 0.2, 0.1]}).torso_size == (0.5, 0.2, 0.1)
+    with pytest.raises(ConfigError, match="bodies.hex.kpp: unknown key"):
+        body_params("hex", {"kpp": 20})
+    with pytest.raises(ConfigError, match="bodies.quad.torso_size"):
+        body_params("quad", {"torso_size": [0.5]})
+    with pytest.raises(ConfigError, match="bodies.quad.kp: expected a number"):
+        body_params("quad", {"kp": "stiff"})
+
+
+def test_standin_sensor_rule():
+    spec = _spec("hex", 15)
+    body = StandInBody(spec)
+    ctl = Controller(spec)
+    traj = run_episode(ctl, body, 200, seed=2, engine="python")
+    u = traj.actions[:, :6] - np.array(spec.layout.limb_sign_leg) * spec.body.leg_zero
+    want = np.zeros_like(traj.events)
+    want[2:] = (u[:-2] < 0) & (u[1:-1] >= 0)
+    np.testing.assert_array_equal(traj.events, want)

@@ -1,0 +1,54 @@
+"""Configs: every bad input is one clear error naming the key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from coroboree.config import load_config
+from coroboree.errors import ConfigError
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    p = tmp_path / "c.toml"
+    p.write_text(text)
+    return p
+
+
+@pytest.mark.parametrize("name", ["quick.toml", "paper.toml"])
+def test_shipped_configs_load(name):
+    cfg = load_config(CONFIGS / name)
+    assert cfg.protocol.n_frames == 4000
+
+
+@pytest.mark.parametrize(
+    "text,needle",
+    [
+        ("[protocol]\ngamas = [10]\n", "protocol.gamas: unknown key"),
+        ("colour = 1\n", "colour: unknown key"),
+        ("[protocol]\nseconds = 'long'\n", "protocol.seconds: expected a number"),
+        ("[protocol]\ngammas = [10, -5]\n", "protocol.gammas: Γ must be positive"),
+        ("[runner]\nworkers = 0\n", "runner.workers: must be at least 1"),
+        ("[runner]\nbackend = 'spark'\n", "runner.backend: unknown backend"),
+        ("[evolution]\npopulation = 100\n", "evolution.population: 100 is smaller than the 165"),
+        ("[evolution]\ngenerations = 0\n", "evolution.generations: must be at least 1"),
+        ("[filter_evolution]\npopulation = 50\n", "filter_evolution.population"),
+        ("[evolution]\nruns = 1.5\n", "evolution.runs: expected an integer"),
+        ("protocol = 3\n", "protocol: expected a table"),
+        ("[bodies.octo]\nkp = 1\n", "bodies.octo"),
+        ("[protocol\nseconds = 1\n", "malformed TOML"),
+    ],
+)
+def test_bad_configs(tmp_path, text, needle):
+    with pytest.raises(ConfigError, match=needle.replace("[", r"\[").replace("(", r"\(")) as err:
+        load_config(write(tmp_path, text))
+    assert str(err.value).startswith(str(tmp_path / "c.toml"))
+    assert "\n" not in str(err.value)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ConfigError, match="config file not found"):
+        load_config(tmp_path / "nope.toml")

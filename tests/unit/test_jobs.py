@@ -1,0 +1,70 @@
+"""The job runner: done jobs are never recomputed, failures are recorded and retried on request."""
+
+from __future__ import annotations
+
+import pyarrow as pa
+
+from coroboree.config import RunnerConfig
+from coroboree.jobs import Job, run_jobs
+from coroboree.store import JobSpec, Store
+
+CALLS: list[int] = []
+SEQ = RunnerConfig(backend="sequential", workers=1)
+
+
+def square(x: int) -> dict[str, pa.Table]:
+    CALLS.append(x)
+    if x < 0:
+        raise ValueError(f"negative input {x}")
+    return {"t": pa.table({"x": [x], "x2": [x * x]})}
+
+
+def jobs_for(values):
+    return [Job(JobSpec("square", {"x": v}), square, (v,), f"x={v}") for v in values]
+
+
+def test_done_jobs_are_not_run_again(tmp_path):
+    CALLS.clear()
+    st = Store(tmp_path)
+    rep = run_jobs(st, jobs_for([1, 2, 3]), SEQ, "t", progress=False)
+    assert (rep.total, rep.already_done, rep.ran, rep.ok) == (3, 0, 3, True)
+    rep = run_jobs(st, jobs_for([1, 2, 3, 4]), SEQ, "t", progress=False)
+    assert (rep.total, rep.already_done, rep.ran) == (4, 3, 1)
+    assert CALLS == [1, 2, 3, 4]
+
+
+def test_a_failure_is_recorded_the_others_finish_and_only_it_is_retried(tmp_path):
+    CALLS.clear()
+    st = Store(tmp_path)
+    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t", progress=False)
+    assert rep.ran == 3 and len(rep.failed) == 1 and not rep.ok
+    label, key, err = rep.failed[0]
+    assert label == "x=-2" and "negative input -2" in err
+    assert st.failures("square")[0]["key"] == key
+    CALLS.clear()
+    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t", retry_failed=False, progress=False)
+    assert CALLS == [] and len(rep.skipped_failed) == 1
+    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t", retry_failed=True, progress=False)
+    assert CALLS == [-2] and len(rep.failed) == 1
+
+
+def test_parallel_workers_write_their_own_results(tmp_path):
+    st = Store(tmp_path)
+    rep = run_jobs(
+        st, jobs_for(range(6)), RunnerConfig(backend="loky", workers=2), "t", progress=False
+    )
+    assert rep.ok and rep.ran == 6
+    rows = sorted(st.read_table(r, "t").to_pylist()[0]["x2"] for r in st.iter_records("square"))
+    assert rows == [0, 1, 4, 9, 16, 25]
+
+
+def test_a_corrupt_result_is_redone(tmp_path):
+    CALLS.clear()
+    st = Store(tmp_path)
+    run_jobs(st, jobs_for([5]), SEQ, "t", progress=False)
+    (path,) = list(tmp_path.rglob("t.parquet"))
+    path.write_bytes(b"garbage")
+    rep = run_jobs(st, jobs_for([5]), SEQ, "t", progress=False)
+    assert rep.ran == 1 and CALLS == [5, 5]
+    (rec,) = list(st.iter_records("square"))
+    assert st.read_table(rec, "t").to_pylist()[0]["x2"] == 25
