@@ -314,6 +314,14 @@ ConfigArg = Annotated[Path, typer.Argument(help="Experiment TOML, e.g. configs/q
 WorkersOpt = Annotated[
     int | None, typer.Option("--workers", help="Worker processes (default: the config's).")
 ]
+BackendOpt = Annotated[
+    str | None,
+    typer.Option("--backend", help="loky | dask | ray | sequential (default: the config's)."),
+]
+SchedulerOpt = Annotated[
+    str | None,
+    typer.Option("--scheduler", help="Dask scheduler address, e.g. tcp://10.0.0.5:8786."),
+]
 RobotsOpt = Annotated[
     str | None,
     typer.Option(
@@ -322,19 +330,30 @@ RobotsOpt = Annotated[
 ]
 
 
-def _load(config: Path, store: Path | None, workers: int | None = None):
+def _load(
+    config: Path,
+    store: Path | None,
+    workers: int | None = None,
+    backend: str | None = None,
+    scheduler: str | None = None,
+):
     import dataclasses
     import os
 
     from coroboree.config import load_config
-    from coroboree.errors import ConfigError
     from coroboree.store import STORE_ENV, Store
 
     cfg = load_config(config)
+    runner = cfg.runner
     if workers is not None:
-        if workers < 1:
-            raise ConfigError("--workers must be at least 1")
-        cfg = dataclasses.replace(cfg, runner=dataclasses.replace(cfg.runner, workers=workers))
+        runner = dataclasses.replace(runner, workers=workers)
+    if backend is not None:
+        runner = dataclasses.replace(runner, backend=backend)
+    if scheduler is not None:
+        runner = dataclasses.replace(runner, scheduler=scheduler, backend=backend or "dask")
+    if runner != cfg.runner:
+        runner.validate("runner")
+        cfg = dataclasses.replace(cfg, runner=runner)
     if store is not None:
         st = Store(store)
     elif os.environ.get(STORE_ENV):
@@ -381,13 +400,15 @@ def record_free(
     config: ConfigArg,
     robots: RobotsOpt = None,
     workers: WorkersOpt = None,
+    backend: BackendOpt = None,
+    scheduler: SchedulerOpt = None,
     store: StoreOpt = None,
     debug: DebugOpt = False,
 ) -> None:
     """Each robot's free run: its teacher signal, period, stability and mean input (foot-draggers flagged)."""
     from coroboree import api
 
-    cfg, st = _load(config, store, workers)
+    cfg, st = _load(config, store, workers, backend, scheduler)
     free = api.record_free(cfg, st, robots)
     _free_table(free)
     if _report_failures(free.report, "free run"):
@@ -407,6 +428,8 @@ def pairs(
         bool, typer.Option("--resume", help="Also retry pairs that failed before.")
     ] = False,
     workers: WorkersOpt = None,
+    backend: BackendOpt = None,
+    scheduler: SchedulerOpt = None,
     store: StoreOpt = None,
     debug: DebugOpt = False,
 ) -> None:
@@ -414,7 +437,7 @@ def pairs(
     from coroboree import api
     from coroboree.errors import CoroError
 
-    cfg, st = _load(config, store, workers)
+    cfg, st = _load(config, store, workers, backend, scheduler)
     gammas = None
     if gamma is not None:
         try:
@@ -482,6 +505,33 @@ def learn(
 
         plot_pair(out.row, out.traces, plot)
         typer.echo(f"plot: {plot}")
+
+
+@app.command("why")
+@handles_errors
+def why(
+    key: Annotated[str, typer.Argument(help="A job key or its first characters.")],
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Print a job's key ingredients (kind, parameters, input keys, versions) and its state."""
+    from coroboree import api
+
+    for entry in api.explain(_store(store), key):
+        typer.echo(f"{entry['kind']} {entry['key']}: {entry['status']}")
+        if entry.get("path"):
+            typer.echo(f"  folder: {entry['path']}")
+        if entry.get("error"):
+            typer.echo("  error: " + entry["error"].strip().replace("\n", "\n  "))
+        typer.echo("  key ingredients:")
+        typer.echo(
+            "    "
+            + json.dumps(entry.get("ingredients"), indent=2, sort_keys=True).replace("\n", "\n    ")
+        )
+        for name, meta in (entry.get("tables") or {}).items():
+            typer.echo(
+                f"  table {name}: {meta['rows']} rows, {meta['bytes']} bytes, sha256 {meta['sha256'][:16]}"
+            )
 
 
 def main() -> None:

@@ -368,3 +368,74 @@ def learn_pair(cfg: Any, store: Store, teacher: str, learner: str, gamma: float)
     if store.status(trace_spec) != "done":
         store.write_job(trace_spec, {"trace": trace_table(traces)})
     return LearnResult(row, traces, spec.key)
+
+
+# --- status and why -------------------------------------------------------------------
+
+
+def store_summary(store: Store) -> list[dict[str, Any]]:
+    """Per job kind: done, corrupt and failed counts of what the store holds."""
+    from coroboree.store import StoreError
+
+    rows = []
+    for kind in store.kinds():
+        done = corrupt = 0
+        base = store.root / "jobs" / kind
+        for job in sorted(base.glob("*/*")) if base.is_dir() else []:
+            try:
+                rec = store.record(kind, job.name)
+                if rec is None:
+                    corrupt += 1
+                else:
+                    store.verify(rec)
+                    done += 1
+            except StoreError:
+                corrupt += 1
+        rows.append(
+            {"kind": kind, "done": done, "corrupt": corrupt, "failed": len(store.failures(kind))}
+        )
+    return rows
+
+
+def explain(store: Store, key: str) -> list[dict[str, Any]]:
+    """Everything the store knows about jobs whose key starts with ``key``."""
+    import json
+
+    if len(key) < 4:
+        raise CoroError("give at least 4 characters of the key")
+    out = []
+    for path in store.find_key(key):
+        kind = path.parent.parent.name
+        entry: dict[str, Any] = {"kind": kind, "key": path.name, "path": str(path)}
+        try:
+            entry["ingredients"] = json.loads((path / "key.json").read_text())
+        except (OSError, ValueError) as exc:
+            entry["ingredients"] = f"unreadable key.json: {exc}"
+        spec_status = "done"
+        try:
+            rec = store.record(kind, path.name)
+            if rec is None:
+                spec_status = "corrupt (no done-record)"
+            else:
+                store.verify(rec)
+                entry["tables"] = rec.done["tables"]
+                entry["info"] = rec.done.get("info", {})
+        except Exception as exc:
+            spec_status = f"corrupt ({exc})"
+        entry["status"] = spec_status
+        out.append(entry)
+    for kind in store.kinds():
+        for rec in store.failures(kind):
+            if str(rec.get("key", "")).startswith(key):
+                out.append(
+                    {
+                        "kind": kind,
+                        "key": rec["key"],
+                        "status": "failed",
+                        "error": rec.get("error", ""),
+                        "ingredients": rec.get("ingredients"),
+                    }
+                )
+    if not out:
+        raise CoroError(f"no job with a key starting {key!r} in the store {store.root}")
+    return out

@@ -12,7 +12,8 @@ from __future__ import annotations
 
 import os
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -65,30 +66,62 @@ def execute(store_root: str, job: Job) -> tuple[str, str, str]:
         return job.spec.key, "failed", message
 
 
-def parallel(runner: RunnerConfig, n_tasks: int):
-    """A joblib.Parallel for ``runner`` (sequential when there is one task or one worker)."""
+@contextmanager
+def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
+    """A joblib.Parallel for ``runner``, as a context (a Dask client lives as long as it).
+
+    loky/threading: local worker processes/threads; dask: the scheduler at
+    ``runner.scheduler``, or a LocalCluster on loopback when none is given;
+    ray: ray's joblib backend. Sequential when there is one task or worker.
+    """
     import joblib
 
     workers = max(1, min(runner.workers, n_tasks))
-    if runner.backend == "sequential" or workers == 1:
-        return joblib.Parallel(n_jobs=1, backend="sequential", return_as="generator_unordered")
+    if runner.backend == "sequential" or (workers == 1 and runner.backend in ("loky", "threading")):
+        yield joblib.Parallel(n_jobs=1, backend="sequential", return_as="generator_unordered")
+        return
     if runner.backend == "dask":
-        try:
-            from dask.distributed import Client  # noqa: F401
-        except ImportError:
-            raise CoroError(
-                "the dask backend needs dask[distributed] (pip install 'dask[distributed]')"
-            ) from None
+        with _dask_client(runner, workers), joblib.parallel_config(backend="dask"):
+            yield joblib.Parallel(return_as="generator_unordered", batch_size=1)
+        return
     if runner.backend == "ray":
         try:
             from ray.util.joblib import register_ray
-
-            register_ray()
         except ImportError:
             raise CoroError("the ray backend needs ray (pip install 'ray')") from None
-    return joblib.Parallel(
+        register_ray()
+    yield joblib.Parallel(
         n_jobs=workers, backend=runner.backend, return_as="generator_unordered", batch_size=1
     )
+
+
+@contextmanager
+def _dask_client(runner: RunnerConfig, workers: int) -> Iterator[Any]:
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise CoroError(
+            "the dask backend needs dask[distributed] (pip install 'dask[distributed]')"
+        ) from None
+    if runner.scheduler:
+        try:
+            client = Client(runner.scheduler, timeout="3s")
+        except (OSError, TimeoutError) as exc:
+            raise CoroError(
+                f"cannot reach the Dask scheduler at {runner.scheduler} ({type(exc).__name__})"
+            ) from None
+        with client:
+            yield client
+        return
+    cluster = LocalCluster(
+        n_workers=workers,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+    )
+    with cluster, Client(cluster) as client:
+        yield client
 
 
 def run_jobs(
@@ -131,10 +164,8 @@ def run_jobs(
         if todo:
             root = str(Path(store.root).resolve())
             store.root.mkdir(parents=True, exist_ok=True)
-            with _single_threaded_numerics():
-                for key, status, err in parallel(runner, len(todo))(
-                    _delayed(root, job) for job in todo
-                ):
+            with _single_threaded_numerics(), parallel(runner, len(todo)) as par:
+                for key, status, err in par(_delayed(root, job) for job in todo):
                     if status == "failed":
                         failed.append((labels[key], key, err))
                         bar.set_postfix_str(f"{len(failed)} failed")

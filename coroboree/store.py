@@ -310,6 +310,15 @@ class Store:
         if path.exists():
             path.unlink(missing_ok=True)
 
+    def kinds(self) -> list[str]:
+        """Job kinds that have a folder (done or failed jobs) in the store."""
+        names = set()
+        for sub in ("jobs", "failed"):
+            base = self.root / sub
+            if base.is_dir():
+                names |= {p.name for p in base.iterdir() if p.is_dir()}
+        return sorted(names)
+
     def failures(self, kind: str) -> list[dict[str, Any]]:
         base = self.root / "failed" / kind
         if not base.is_dir():

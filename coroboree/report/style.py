@@ -40,3 +40,53 @@ def save(fig, path) -> None:
         fig.tight_layout()
         fig.savefig(path)
     plt.close(fig)
+
+
+# --- additions for the sweep report ------------------------------------------------
+
+MORPH_ORDER = ("quad", "hex")
+MORPH_COLORS = {"quad": "#8c2d04", "hex": "#08519c"}
+MISSING_COLOR = "#cfcfcf"  # no value (NaN): neutral, outside every colour map used
+DIAGONAL_COLOR = "#ffffff"  # self-pairs, never tested
+STAGE_LABELS = {"free": "free", "sync": "synchronised", "learned": "learned"}
+D_RANGE = (1e-3, 1.0)  # colour range of d(·,·) matrices (paper Fig. 2)
+
+
+def colormap(name: str = "viridis"):
+    """A copy of a matplotlib colour map whose NaN colour is ``MISSING_COLOR``."""
+    cmap = matplotlib.colormaps[name].copy()
+    cmap.set_bad(MISSING_COLOR)
+    return cmap
+
+
+def note(ax, text: str) -> None:
+    """Write ``text`` in the middle of an empty panel and hide its axes."""
+    ax.text(
+        0.5,
+        0.5,
+        text,
+        ha="center",
+        va="center",
+        wrap=True,
+        transform=ax.transAxes,
+        fontsize=9,
+        color="0.3",
+    )
+    ax.set_xticks([])
+    ax.set_yticks([])
+    for spine in ax.spines.values():
+        spine.set_visible(False)
+
+
+def panel_label(ax, label: str) -> None:
+    """The paper's bold panel letter at the top left, outside the axes."""
+    ax.text(
+        -0.02,
+        1.02,
+        label,
+        transform=ax.transAxes,
+        ha="right",
+        va="bottom",
+        fontsize=13,
+        fontweight="bold",
+    )

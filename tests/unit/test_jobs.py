@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import pyarrow as pa
+import pytest
 
 from coroboree.config import RunnerConfig
+from coroboree.errors import CoroError
 from coroboree.jobs import Job, run_jobs
 from coroboree.store import JobSpec, Store
 
@@ -68,3 +70,28 @@ def test_a_corrupt_result_is_redone(tmp_path):
     assert rep.ran == 1 and CALLS == [5, 5]
     (rec,) = list(st.iter_records("square"))
     assert st.read_table(rec, "t").to_pylist()[0]["x2"] == 25
+
+
+def test_dask_local_cluster_gives_the_same_tables_as_loky(tmp_path):
+    pytest.importorskip("dask.distributed")
+    values = list(range(5))
+    loky, dask = Store(tmp_path / "loky"), Store(tmp_path / "dask")
+    assert run_jobs(
+        loky, jobs_for(values), RunnerConfig(backend="loky", workers=2), "t", progress=False
+    ).ok
+    rep = run_jobs(
+        dask, jobs_for(values), RunnerConfig(backend="dask", workers=2), "t", progress=False
+    )
+    assert rep.ok and rep.ran == 5
+
+    def tables(st):
+        return {r.key: st.read_table(r, "t").to_pylist() for r in st.iter_records("square")}
+
+    assert tables(loky) == tables(dask)
+
+
+def test_unreachable_dask_scheduler_is_one_clear_error(tmp_path):
+    pytest.importorskip("dask.distributed")
+    runner = RunnerConfig(backend="dask", workers=2, scheduler="tcp://127.0.0.1:9")
+    with pytest.raises(CoroError, match="cannot reach the Dask scheduler at tcp://127.0.0.1:9"):
+        run_jobs(Store(tmp_path), jobs_for([1, 2]), runner, "t", progress=False)
