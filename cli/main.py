@@ -507,6 +507,27 @@ def learn(
         typer.echo(f"plot: {plot}")
 
 
+@app.command("report")
+@handles_errors
+def report(
+    store: StoreOpt = None,
+    out: Annotated[
+        Path, typer.Option("--out", help="Folder for index.html and its figures.")
+    ] = Path("report"),
+    debug: DebugOpt = False,
+) -> None:
+    """Write the HTML report (the study's figures and statistics) for every pair sweep in the store."""
+    from coroboree.report.build import build_report
+
+    st = _store(store)
+    if not st.root.is_dir():
+        from coroboree.errors import CoroError
+
+        raise CoroError(f"the store {st.root} does not exist")
+    path = build_report(st, out)
+    typer.echo(f"report: {path}")
+
+
 @app.command("why")
 @handles_errors
 def why(

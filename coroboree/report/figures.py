@@ -16,6 +16,8 @@ import numpy as np
 import pandas as pd
 from matplotlib.colors import ListedColormap, LogNorm, Normalize
 from matplotlib.patches import Patch
+from matplotlib.ticker import LogLocator, MaxNLocator
+from mpl_toolkits.axes_grid1 import make_axes_locatable
 
 from coroboree.control.params import FRAME_SECONDS
 from coroboree.report.pairplot import autocorr_curves, plot_autocorrs
@@ -128,7 +130,7 @@ def _draw_matrix(
     diagonal = np.full((n, n), np.nan)
     np.fill_diagonal(diagonal, 1.0)
     ax.imshow(diagonal, cmap=ListedColormap([DIAGONAL_COLOR]), interpolation="nearest")
-    size = 7 if n <= 20 else 6 if n <= 40 else 4
+    size = 8 if n <= 36 else 6 if n <= 60 else 4
     ax.set_xticks(range(n), order, rotation=90, fontsize=size)
     ax.set_yticks(range(n), order, fontsize=size)
     for labels in (ax.get_xticklabels(), ax.get_yticklabels()):
@@ -144,8 +146,9 @@ def _draw_matrix(
                 ax.axvline(start - 0.5, color="black", lw=1.4)
             ax.text(
                 (start + end - 1) / 2,
-                -0.9,
+                1.01,
                 m,
+                transform=ax.get_xaxis_transform(),
                 ha="center",
                 va="bottom",
                 fontsize=9,
@@ -153,7 +156,7 @@ def _draw_matrix(
                 color=MORPH_COLORS.get(m, "black"),
             )
     ax.set_xlabel("learner")
-    ax.set_ylabel("teacher (whose free steps are the input z_T)")
+    ax.set_ylabel("teacher (its free steps are the input $z_T$)")
     return im
 
 
@@ -165,30 +168,32 @@ def plot_matrices(pairs: pd.DataFrame, path: Path, grouped: bool = True) -> None
     morph = morphologies(pairs)
     n = len(order)
     side = max(3.2, 0.17 * n + 1.2)
-    fig, axes = figure(
-        1, 3, figsize=(2 * side + 2.0, side + 1.6), gridspec_kw={"width_ratios": [1, 1, 0.05]}
-    )
+    fig, axes = figure(1, 2, figsize=(2 * side + 1.6, side + 1.6))
     panels = [
-        ("A", "d_sync_free", "synchronised vs free: d(x_S, x_F)"),
-        ("B", "d_learn_free", "learned vs free: d(x_L, x_F)"),
+        ("A", "d_sync_free", "synchronised vs free: $d(x_S, x_F)$"),
+        ("B", "d_learn_free", "learned vs free: $d(x_L, x_F)$"),
     ]
     im = None
-    for ax, (letter, name, title) in zip(axes[:2], panels, strict=True):
+    for ax, (letter, name, title) in zip(axes, panels, strict=True):
         matrix = pair_matrix(pairs, name, order)
         im = _draw_matrix(ax, matrix, order, morph, grouped)
         if not np.isfinite(matrix).any():
             ax.text(
-                (n - 1) / 2,
-                (n - 1) / 2,
-                "no values" + (" (the feedback stage never ran)" if letter == "B" else ""),
+                0.5,
+                0.5,
+                "no values" + ("\n(the feedback stage\nnever ran)" if letter == "B" else ""),
+                transform=ax.transAxes,
                 ha="center",
                 va="center",
                 fontsize=9,
                 bbox={"facecolor": "white", "edgecolor": "0.5"},
             )
-        ax.set_title(f"{title}\n", pad=4)
+        ax.set_title(title, pad=18)
         panel_label(ax, letter)
-    fig.colorbar(im, cax=axes[2], extend="both", label="d (Eq. 12, dimensionless; log scale)")
+    spare = make_axes_locatable(axes[0]).append_axes("right", size="4%", pad=0.15)
+    spare.set_visible(False)  # keeps A and B the same size
+    cax = make_axes_locatable(axes[1]).append_axes("right", size="4%", pad=0.15)
+    fig.colorbar(im, cax=cax, extend="both", label="$d$ (Eq. 12, dimensionless; log scale)")
     axes[0].legend(
         handles=[
             Patch(facecolor=MISSING_COLOR, edgecolor="0.5", label="no value (B: feedback not run)"),
@@ -245,7 +250,8 @@ def plot_period_ratios(pairs: pd.DataFrame, ax) -> bool:
         )
         return False
     lo, hi = PERIOD_RATIO_RANGE
-    edges = 2.0 ** np.arange(np.log2(lo), np.log2(hi) + 1e-9, 1 / 6)
+    step = 1 / 6  # six bins per octave, centred on the powers of two (ratio 1 sits mid-bin)
+    edges = 2.0 ** np.arange(np.log2(lo) - step / 2, np.log2(hi) + step / 2 + 1e-9, step)
     beyond = 0
     for stage, values in ratios.items():
         if not len(values):
@@ -376,13 +382,12 @@ def plot_transmission(pairs: pd.DataFrame, path: Path) -> None:
     finite = _finite(np.concatenate([*xs, *ys]))
     if not len(finite):
         raise Skipped("no d(x, x_F) and d(x, z_T) values")
-    positive = finite[finite > 0]
-    lo = max(SCATTER_FLOOR, positive.min() if len(positive) else SCATTER_FLOOR) / 1.6
+    lo = max(SCATTER_FLOOR, finite.min()) / 1.6  # zeros and tiny values sit at the floor
     hi = max(finite.max(), 10 * lo) * 1.6
-    fig, axes = figure(1, 3, figsize=(11.5, 5.0), gridspec_kw={"width_ratios": [1, 1, 0.04]})
+    fig, axes = figure(1, 2, figsize=(11.5, 5.2))
     norm = Normalize(0.0, 1.0)
     sc = None
-    for ax, x, y, (letter, stage, sym, stab, name) in zip(axes[:2], xs, ys, panels, strict=True):
+    for ax, x, y, (letter, stage, sym, stab, name) in zip(axes, xs, ys, panels, strict=True):
         c = column(pairs, stab).to_numpy()
         mask = np.isfinite(x) & np.isfinite(y)
         if not mask.any():
@@ -408,14 +413,27 @@ def plot_transmission(pairs: pd.DataFrame, path: Path) -> None:
             plotnonfinite=True,
         )
         ax.plot([lo, hi], [lo, hi], color="0.3", lw=1, ls="--", zorder=0)
+        x_floor = int((x[mask] < SCATTER_FLOOR).sum())
+        y_floor = int((y[mask] < SCATTER_FLOOR).sum())
+        if x_floor:
+            ax.axvspan(lo, SCATTER_FLOOR * 1.3, color="0.92", zorder=-1, lw=0)
+        if y_floor:
+            ax.axhspan(lo, SCATTER_FLOOR * 1.3, color="0.92", zorder=-1, lw=0)
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlim(lo, hi)
         ax.set_ylim(lo, hi)
         ax.set_aspect("equal")
-        ax.set_xlabel(f"d({sym}, x_F): distance from the learner's own free gait")
-        ax.set_ylabel(f"d({sym}, z_T): distance from the teacher's input")
-        ax.set_title(f"{name}: {mask.sum()} pairs")
+        ax.xaxis.set_major_locator(LogLocator(base=10, numticks=12))
+        ax.yaxis.set_major_locator(LogLocator(base=10, numticks=12))
+        ax.set_xlabel(f"$d({sym}, x_F)$: distance from the learner's own free gait")
+        ax.set_ylabel(f"$d({sym}, z_T)$: distance from the teacher's input")
+        title = f"{name}: {mask.sum()} pairs"
+        if x_floor or y_floor:
+            title += (
+                f"\n({x_floor + y_floor} value(s) below {SCATTER_FLOOR:g} drawn on the grey edge)"
+            )
+        ax.set_title(title)
         k, n, ran = success(pairs, stage)
         text = f"success (below the diagonal):\n{_pct(k, n)} of all {n} pairs ({k})"
         if stage == "learn":
@@ -445,7 +463,8 @@ def plot_transmission(pairs: pd.DataFrame, path: Path) -> None:
 
         plt.close(fig)
         raise Skipped("no pair has both distances")
-    fig.colorbar(sc, cax=axes[2], label="stability of the stage (autocorrelation peak, 0–1)")
+    cax = make_axes_locatable(axes[1]).append_axes("right", size="4%", pad=0.15)
+    fig.colorbar(sc, cax=cax, label="stability of the stage (autocorrelation peak, 0–1)")
     save(fig, path)
 
 
@@ -477,7 +496,7 @@ def plot_switching(
     if _present(traces, "speed_free") is None:
         raise Skipped("the trace has no speed")
     learner = str(row["learner"])
-    fig, axes = figure(1, 3, figsize=(13, 4.2), gridspec_kw={"width_ratios": [1, 1.3, 1.3]})
+    fig, axes = figure(1, 3, figsize=(14, 4.4), gridspec_kw={"width_ratios": [1, 1.3, 1.3]})
     ax = axes[0]
     mine = pairs[pairs["learner"].astype(str) == learner]
     lt, ls = column(mine, "learn_turning").to_numpy(), column(mine, "learn_speed").to_numpy()
@@ -519,17 +538,10 @@ def plot_switching(
         )
     ax.set_xlabel("mean turning rate (rad/s)")
     ax.set_ylabel("mean speed (m/s)")
-    ax.set_title(f"{learner}: movement, free vs learned")
-    ax.legend(loc="best")
-    ax.text(
-        0.01,
-        0.01,
-        "free runs at other brain-stem drives\nare not in the store (no drive curve)",
-        transform=ax.transAxes,
-        fontsize=7,
-        color="0.4",
-        va="bottom",
-    )
+    ax.xaxis.set_major_locator(MaxNLocator(4))
+    ax.set_title(f"{learner}: free vs learned (drive 0.5)")
+    ax.margins(x=0.15, y=0.45)
+    ax.legend(loc="upper center", ncol=1, fontsize=8)
     panel_label(ax, "A")
     for ax, name, label, letter in (
         (axes[1], "speed", "speed (m/s)", "B"),
@@ -541,14 +553,14 @@ def plot_switching(
             note(ax, f"no {name} trace")
             continue
         t = np.arange(len(free)) * FRAME_SECONDS
-        ax.plot(t, _smooth(free), color=COLORS["free"], lw=1.3, label="free stage")
+        ax.plot(t, _smooth(free), color=COLORS["free"], lw=1.3, label="free")
         if learned is not None:
             ax.plot(
                 np.arange(len(learned)) * FRAME_SECONDS,
                 _smooth(learned),
                 color=COLORS["learned"],
                 lw=1.3,
-                label="learned stage (feedback on)",
+                label="learned (feedback on)",
             )
         else:
             ax.text(
@@ -561,9 +573,11 @@ def plot_switching(
                 fontsize=8,
             )
         ax.set_xlabel("time in stage (s)")
-        ax.set_ylabel(f"{label}, 1 s moving mean")
-        ax.set_title(f"{name} over time")
-        ax.legend(loc="upper right")
+        ax.set_ylabel(label)
+        ax.set_title(f"{name}, {row['teacher']} → {learner} (1 s moving mean)")
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(lo, hi + 0.3 * (hi - lo))  # room for the legend above the curves
+        ax.legend(loc="upper right", ncol=2)
         panel_label(ax, letter)
     save(fig, path)
 
@@ -577,19 +591,25 @@ def plot_autocorr_example(row: Mapping[str, Any], traces: Mapping[str, Any], pat
     max_lag = int(round(3 * longest / FRAME_SECONDS))
     present = {k: v for k, v in traces.items() if _present(traces, k) is not None}
     curves = autocorr_curves(present, max_lag)
-    fig, ax = figure(1, 1, figsize=(7.5, 5.2))
+    fig, ax = figure(1, 1, figsize=(8.5, 5.2))
     plot_autocorrs(ax, curves)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    handles, labels = ax.get_legend_handles_labels()
+    ax.legend(handles[::-1], labels[::-1], loc="upper left", bbox_to_anchor=(1.01, 1.0))
 
     def f(name: str) -> str:
         v = row.get(name)
         return "–" if v is None or not np.isfinite(v) else f"{v:.3f}"
 
-    ax.set_title(
-        f"{row['teacher']} → {row['learner']}: autocorrelations, last 40 s of each stage\n"
-        f"d(x_S,x_F) = {f('d_sync_free')}, d(x_L,x_F) = {f('d_learn_free')}, "
-        f"d(x_S,z_T) = {f('d_sync_target')}, d(x_L,z_T) = {f('d_learn_target')}"
+    ax.text(
+        1.03,
+        0.45,
+        f"$d(x_S, x_F)$ = {f('d_sync_free')}\n$d(x_L, x_F)$ = {f('d_learn_free')}\n"
+        f"$d(x_S, z_T)$ = {f('d_sync_target')}\n$d(x_L, z_T)$ = {f('d_learn_target')}",
+        transform=ax.transAxes,
+        va="top",
+        fontsize=9,
     )
+    ax.set_title(f"{row['teacher']} → {row['learner']}: autocorrelations, last 40 s of each stage")
     save(fig, path)
 
 

@@ -54,9 +54,7 @@ D_RANGE = (1e-3, 1.0)  # colour range of d(·,·) matrices (paper Fig. 2)
 
 def colormap(name: str = "viridis"):
     """A copy of a matplotlib colour map whose NaN colour is ``MISSING_COLOR``."""
-    cmap = matplotlib.colormaps[name].copy()
-    cmap.set_bad(MISSING_COLOR)
-    return cmap
+    return matplotlib.colormaps[name].with_extremes(bad=MISSING_COLOR)
 
 
 def note(ax, text: str) -> None:
@@ -79,12 +77,13 @@ def note(ax, text: str) -> None:
 
 
 def panel_label(ax, label: str) -> None:
-    """The paper's bold panel letter at the top left, outside the axes."""
-    ax.text(
-        -0.02,
-        1.02,
+    """The paper's bold panel letter, above the top left corner and clear of the title."""
+    ax.annotate(
         label,
-        transform=ax.transAxes,
+        xy=(0.0, 1.0),
+        xycoords="axes fraction",
+        xytext=(-30, 8),
+        textcoords="offset points",
         ha="right",
         va="bottom",
         fontsize=13,

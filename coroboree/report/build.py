@@ -1,0 +1,476 @@
+"""`coro report`: one HTML page for every pair sweep in the store, figures beside it.
+
+The study's published sweeps (``legacy-pairs``) and ours (``pair-sweep``) go
+through one code path: each gets a section with the paper's Figs. 2, 4 and 5
+(and 3 and 6A where a stored trace of one of its pairs exists); then the
+Γ dependence (Fig. 6B) and, per Γ, the statistics beside what the paper prints.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import os
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+
+from coroboree import analysis, schemas, study
+from coroboree.api import LEGACY_PAIRS, PAIR_KINDS
+from coroboree.pairs import KIND as PAIR_KIND
+from coroboree.pairs import PAIR_TRACE, TRACE_KIND
+from coroboree.report import figures
+from coroboree.report.pairplot import plot_pair
+from coroboree.report.template import esc, figure_html, page, skipped_html
+from coroboree.store import JobRecord, Store, StoreError
+
+KIND_LABELS = {
+    LEGACY_PAIRS: "the study's published data",
+    "pair-sweep": "our sweep",
+}
+
+STAT_LABELS: dict[str, str] = {
+    "gamma": "Γ, LIF decay rate (1/s)",
+    "n_robots": "robots kept (mean input as teacher > 0.5)",
+    "n_pairs": "teacher–learner pairs, n·(n−1)",
+    "feedback_ran": "pairs whose feedback stage ran",
+    "sync_success_count": "sync successes: d(x_S,x_F) > d(x_S,z_T) (pairs)",
+    "sync_success": "sync success rate, of all pairs",
+    "learn_success_count": "learned successes: d(x_L,x_F) > d(x_L,z_T) (pairs)",
+    "learn_success": "learned success rate, of all pairs",
+    "learn_success_ran": "learned success rate, of pairs whose feedback ran",
+    "median_stability_sync": "median stability, synchronised (all pairs)",
+    "median_stability_learned": "median stability, learned (pairs with mean feedback > 0)",
+    "mannwhitney_p": "Mann–Whitney U p, sync vs learned stability",
+    "within_learner_std_sync": "within-learner std of d(x_S, x_F)",
+    "within_teacher_std_sync": "within-teacher std of d(x_S, x_F)",
+    "within_learner_std_learned": "within-learner std of d(x_L, x_F)",
+    "within_teacher_std_learned": "within-teacher std of d(x_L, x_F)",
+}
+FOOTNOTES = {
+    "sync_success": "a",
+    "learn_success": "a",
+    "within_learner_std_learned": "b",
+    "within_teacher_std_learned": "b",
+}
+PAPER_GAMMA = 10.0  # the paper's printed numbers are for Γ = 10 s⁻¹
+
+
+@dataclass
+class Sweep:
+    """One pair sweep as the report sees it."""
+
+    rec: JobRecord
+    pairs: pd.DataFrame
+    gamma: float
+    stats: dict[str, Any] | None
+    notes: list[str] = field(default_factory=list)
+
+    @property
+    def label(self) -> str:
+        return f"{KIND_LABELS.get(self.rec.kind, self.rec.kind)}, Γ = {self.gamma:g} s⁻¹"
+
+    @property
+    def anchor(self) -> str:
+        return f"{self.rec.kind}-g{self.gamma:g}-{self.rec.key[:8]}"
+
+
+def load_sweeps(store: Store) -> tuple[list[Sweep], list[str]]:
+    """Every readable pair sweep (study's first, then ours, each by Γ), and notes on unreadable ones.
+
+    Reads like ``api.pair_sweeps`` but one corrupt table costs only its section.
+    """
+    sweeps, notes = [], []
+    for kind in PAIR_KINDS:
+        for rec in store.iter_records(kind):
+            try:
+                df = store.read_table(rec, "pairs", schemas.PAIRS).to_pandas()
+            except StoreError as exc:
+                notes.append(f"{kind} {rec.key[:12]} left out: {exc}")
+                continue
+            gammas = df["gamma"].dropna().unique() if len(df) else []
+            gamma = float(gammas[0]) if len(gammas) else float(rec.params.get("gamma", np.nan))
+            sweep = Sweep(rec, df, gamma, None)
+            try:
+                sweep.stats = analysis.sweep_statistics(df)
+            except Exception as exc:  # a table the statistics cannot read still gets figures
+                sweep.notes.append(f"statistics not computed: {type(exc).__name__}: {exc}")
+            sweeps.append(sweep)
+    order = {k: i for i, k in enumerate(PAIR_KINDS)}
+    sweeps.sort(key=lambda s: (order.get(s.rec.kind, 99), s.gamma, s.rec.key))
+    return sweeps, notes
+
+
+def load_trace(store: Store, rec: JobRecord) -> dict[str, np.ndarray]:
+    """A pair-trace job's columns as arrays (missing values NaN; all-missing columns left out)."""
+    table = store.read_table(rec, "trace", PAIR_TRACE).to_pandas()
+    out: dict[str, np.ndarray] = {}
+    for name in table.columns:
+        if name == "frame" or table[name].isna().all():
+            continue
+        if name == "weights":
+            width = max(len(v) for v in table[name] if v is not None)
+            rows = [
+                np.full(width, np.nan) if v is None else np.asarray(v, float) for v in table[name]
+            ]
+            out[name] = np.vstack(rows)
+        else:
+            out[name] = pd.to_numeric(table[name], errors="coerce").to_numpy(dtype=float)
+    return out
+
+
+def traced_pair(
+    store: Store, sweep: Sweep, traces: list[JobRecord]
+) -> tuple[dict[str, Any], dict[str, np.ndarray]] | None:
+    """The row and traces of the first of the sweep's pairs with a stored trace, if any."""
+    inputs = sweep.rec.ingredients.get("inputs", {})
+    position = {key: i for i, key in enumerate(inputs[n] for n in sorted(inputs))}
+    df = sweep.pairs
+    for trace_rec in traces:
+        pair_key = trace_rec.ingredients.get("inputs", {}).get("pair")
+        if pair_key not in position:
+            continue
+        pair_rec = store.record(PAIR_KIND, pair_key)
+        if pair_rec is not None:
+            t, learner = pair_rec.params.get("teacher_id"), pair_rec.params.get("learner_id")
+            match = df[(df["teacher"] == t) & (df["learner"] == learner)]
+        elif len(df) == len(inputs):  # the sweep's rows follow its sorted input names
+            match = df.iloc[[position[pair_key]]]
+        else:
+            match = df.iloc[:0]
+        if match.empty:
+            sweep.notes.append(f"the trace {trace_rec.key[:12]} matches no row of the sweep")
+            continue
+        t, learner = match.iloc[0]["teacher"], match.iloc[0]["learner"]
+        row = {k: (None if _missing(v) else v) for k, v in match.iloc[0].to_dict().items()}
+        try:
+            return row, load_trace(store, trace_rec)
+        except StoreError as exc:
+            sweep.notes.append(f"the trace of {t} → {learner} is unreadable: {exc}")
+    return None
+
+
+def _missing(v: Any) -> bool:
+    return v is None or (isinstance(v, float) and not np.isfinite(v))
+
+
+class Renderer:
+    """Draws figures into ``out_dir``; a figure that fails becomes a note, not a crash."""
+
+    def __init__(self, out_dir: Path) -> None:
+        self.out_dir = out_dir
+        self.failures: list[str] = []
+
+    def __call__(self, name: str, title: str, caption: str, draw: Callable[[Path], None]) -> str:
+        """Draw ``draw(path)`` into ``name``.png; the figure's HTML, or a note why it is missing."""
+        path = self.out_dir / f"{name}.png"
+        try:
+            draw(path)
+        except figures.Skipped as exc:
+            plt.close("all")
+            path.unlink(missing_ok=True)
+            return skipped_html(title, str(exc))
+        except Exception as exc:  # robust by design: one bad figure must not stop the report
+            plt.close("all")
+            path.unlink(missing_ok=True)
+            self.failures.append(f"{name}: {type(exc).__name__}: {exc}")
+            return skipped_html(title, f"drawing failed ({type(exc).__name__}: {exc})")
+        return figure_html(path.name, title, caption)
+
+
+def _pct(k: int | None, n: int | None) -> str:
+    return "–" if not n or k is None else f"{100 * k / n:.1f} % ({k}/{n})"
+
+
+def _summary(sweep: Sweep, kept: pd.DataFrame) -> str:
+    df = sweep.pairs
+    robots = sorted(set(df["teacher"].astype(str)) | set(df["learner"].astype(str)))
+    kept_robots = set(analysis.kept_robots(df)) if "mean_input" in df else set()
+    dropped = [r for r in robots if r not in kept_robots]
+    params = {k: v for k, v in sweep.rec.params.items() if k not in ("files", "protocol")}
+    proto = sweep.rec.params.get("protocol") or {}
+    settings = ", ".join(f"{k} = {v}" for k, v in sorted(params.items()))
+    if proto:
+        settings += "; protocol: " + ", ".join(
+            f"{k} = {proto[k]}" for k in ("n_frames", "homeostasis", "drive") if k in proto
+        )
+    items = [
+        ("job", f"<code>{esc(sweep.rec.kind)}</code> <code>{esc(sweep.rec.key[:16])}</code>"),
+        ("settings", esc(settings or "–")),
+        ("robots in the table", f"{len(robots)}"),
+        (
+            "left out (foot-draggers: mean input as teacher ≤ 0.5)",
+            esc(", ".join(dropped) or "none"),
+        ),
+        ("pairs shown", f"{len(kept)} of {len(df)} rows"),
+    ]
+    s = sweep.stats
+    if s:
+        items += [
+            ("feedback stage ran", _pct(s["feedback_ran"], s["n_pairs"])),
+            ("sync success", _pct(s["sync_success_count"], s["n_pairs"])),
+            (
+                "learned success",
+                _pct(s["learn_success_count"], s["n_pairs"])
+                + f"; of pairs that ran {_pct(s['learn_success_count'], s['feedback_ran'])}",
+            ),
+        ]
+    body = "".join(f"<dt>{k}</dt><dd>{v}</dd>" for k, v in items)
+    notes = "".join(f'<div class="skipped">{esc(n)}</div>' for n in sweep.notes)
+    return f'<dl class="summary">{body}</dl>{notes}'
+
+
+MATRIX_CAPTION = (
+    "Rows are <b>teachers</b> (whose free step train is the input z<sub>T</sub>), "
+    "columns <b>learners</b> (the paper's caption does not say which axis is which; the "
+    "study's published tables are teacher × learner, and in this orientation its "
+    "within-teacher spread is the spread along a row). Colour: d on a log scale from "
+    "10<sup>−3</sup> to 1 (lower = closer to the learner's free gait); values outside "
+    "are drawn in the end colours. Grey: no value (in B, the feedback stage did not run "
+    "because no delays were found); white diagonal: robots were not paired with themselves."
+)
+
+
+def sweep_section(store: Store, sweep: Sweep, traces: list[JobRecord], render: Renderer) -> str:
+    """The HTML of one sweep's section; draws its figures."""
+    df = sweep.pairs
+    kept = analysis.kept_pairs(df) if len(df) and "mean_input" in df else df.iloc[:0]
+    if kept.empty and len(df):
+        kept = df[df["teacher"] != df["learner"]]
+        sweep.notes.append(
+            "no robot passes the foot-dragger rule (mean input as teacher > 0.5): "
+            "the figures show every pair of the table"
+        )
+    if len(kept) and not figures.column(kept, "d_learn_free").notna().any():
+        sweep.notes.append(
+            "the feedback stage never ran in this sweep (no delays found for any pair): "
+            "the learned panels are empty"
+        )
+    base = sweep.anchor
+    stats = sweep.stats or {}
+    parts = [f'<h2 id="{esc(base)}">{esc(sweep.label[0].upper() + sweep.label[1:])}</h2>']
+    fig2 = render(
+        f"{base}-fig2",
+        "Fig. 2 — diversification of the gait",
+        "<b>A</b>: d(x<sub>S</sub>, x<sub>F</sub>), synchronised against free; "
+        "<b>B</b>: d(x<sub>L</sub>, x<sub>F</sub>), learned against free. Robots grouped "
+        "by morphology (quadrupeds, then hexapods, separated by black lines; tick labels "
+        "coloured by morphology) and, within each, ordered by their mean "
+        "d(x<sub>S</sub>, x<sub>F</sub>) as a learner (over all their teachers), B in the "
+        "order of A. " + MATRIX_CAPTION,
+        lambda p: figures.plot_matrices(kept, p),
+    )
+    fig4 = render(
+        f"{base}-fig4",
+        "Fig. 4 — periods and stability",
+        "<b>A</b>: the output-to-input period ratio per pair: the learner's period in the "
+        "stage over the teacher's free period (the teacher's own <code>free_period</code>, "
+        "read from the rows where it is the learner); log<sub>2</sub> axis, dotted lines at "
+        "1/3, 1/2, 1, 2 and 3; each stage's histogram sums to 100 %. <b>B</b>: stability "
+        "(height of the autocorrelation peak of the joint outputs) over all pairs; the "
+        "learned distribution only holds pairs whose feedback was applied (mean feedback "
+        "&gt; 0). Bars: quartiles; dot: median.",
+        lambda p: figures.plot_periods_and_stability(kept, p, stats.get("mannwhitney_p")),
+    )
+    fig5 = render(
+        f"{base}-fig5",
+        "Fig. 5 — cultural transmission",
+        "Each point is a pair: its distance from the learner's own free gait (x) against its "
+        "distance from the teacher's input (y), log axes; colour: the stage's stability "
+        "(<b>A</b> sync, <b>B</b> learned). Below the dashed diagonal the learner is closer "
+        "to the teacher than to its own free gait: the paper's \u201csuccess\u201d, "
+        "d(x, x<sub>F</sub>) &gt; d(x, z<sub>T</sub>), whose share is printed at the lower "
+        f"right. Distances below {figures.SCATTER_FLOOR:g} (exact zeros included: the output did "
+        "not change) are drawn on the grey edge of the axes.",
+        lambda p: figures.plot_transmission(kept, p),
+    )
+    parts += [_summary(sweep, kept), fig2, fig4, fig5]
+    traced = traced_pair(store, sweep, traces) if sweep.rec.kind != LEGACY_PAIRS else None
+    supp = []
+    if traced is None:
+        why = (
+            "the study's published data hold no time series"
+            if sweep.rec.kind == LEGACY_PAIRS
+            else "no pair-trace job of this sweep's pairs is in the store "
+            "(<code>coro learn TEACHER LEARNER</code> stores one)"
+        )
+        parts.append(f'<div class="skipped"><b>Fig. 3 and Fig. 6A</b>: not drawn — {why}.</div>')
+    else:
+        row, trace = traced
+        pair = f"{esc(row['teacher'])} → {esc(row['learner'])}"
+        parts.append(f"<h3>One pair: {pair}</h3>")
+        parts.append(
+            render(
+                f"{base}-fig6a",
+                "Fig. 6A — autocorrelations of one pair",
+                f"Teacher input z<sub>T</sub> and the learner's output x in the free (x<sub>F</sub>), "
+                f"synchronised (x<sub>S</sub>) and learned (x<sub>L</sub>) stages, and the learned "
+                f"feedback z<sub>L</sub>, for {pair}; each curve offset by 1 from the previous.",
+                lambda p: figures.plot_autocorr_example(row, trace, p),
+            )
+        )
+        parts.append(
+            render(
+                f"{base}-fig3",
+                "Fig. 3 — the learner's movement, free against learned",
+                f"<b>A</b>: mean speed against mean turning rate of {esc(row['learner'])} in its "
+                "free run and after learning from each teacher of the sweep (this pair's teacher "
+                "marked). The paper's Fig. 3A also draws the free movement as a function of the "
+                "brain-stem drive; that needs free runs at several drives, which the store does "
+                "not hold, so that curve is not shown. <b>B</b>, <b>C</b>: this pair's speed and "
+                "turning rate over time in the free stage and in the learned stage (separate "
+                "runs from the same start, both at drive 0.5; the paper's Fig. 3B switches "
+                "feedback on in one run after 30 s).",
+                lambda p: figures.plot_switching(kept, row, trace, p),
+            )
+        )
+        supp.append(
+            render(
+                f"{base}-pair",
+                f"Supplementary — {row['teacher']} → {row['learner']} in detail",
+                "Autocorrelations, the learned feedback against the teacher's input (last 5 s), "
+                "the feedback weights during weight learning (Eq. 10) and the homeostatic "
+                "threshold in the self-synchronised stage (Eq. 11).",
+                lambda p: plot_pair(row, trace, p),
+            )
+        )
+    supp.insert(
+        0,
+        render(
+            f"{base}-fig2-unsorted",
+            "Supplementary — Fig. 2 unsorted",
+            "As Fig. 2, robots in the order of the table (tick labels coloured by "
+            "morphology). " + MATRIX_CAPTION,
+            lambda p: figures.plot_matrices(kept, p, grouped=False),
+        ),
+    )
+    parts.append("<h3>Supplementary figures</h3>")
+    parts += supp
+    return "".join(parts)
+
+
+def fmt_stat(key: str, s: dict[str, Any] | None) -> str:
+    """One statistic of a sweep, as the table prints it."""
+    if not s or s.get(key) is None:
+        return "–"
+    v = s[key]
+    if key == "gamma":
+        return f"{v:g}"
+    if key in ("sync_success", "learn_success"):
+        count = s[key.replace("success", "success_count")]
+        return f"{100 * v:.1f} % ({count}/{s['n_pairs']})"
+    if key == "learn_success_ran":
+        return f"{100 * v:.1f} % ({s['learn_success_count']}/{s['feedback_ran']})"
+    if key == "mannwhitney_p":
+        return f"{v:.2g}"
+    if key.startswith("median"):
+        return f"{v:.3f}"
+    if key.startswith("within"):
+        return f"{v:.4f}"
+    return f"{int(v)}"
+
+
+def stats_table(gamma: float, sweeps: list[Sweep]) -> str:
+    """The statistics at one Γ: what the paper prints, the study's published data, ours."""
+    paper = np.isclose(gamma, PAPER_GAMMA)
+    heads = ["statistic", "paper prints" + ("" if paper else " (Γ = 10 only)")]
+    for s in sweeps:
+        who = "study's published data" if s.rec.kind == LEGACY_PAIRS else "ours"
+        heads.append(f"{who}<br><code>{esc(s.rec.kind)} {esc(s.rec.key[:8])}</code>")
+    if not any(s.rec.kind == LEGACY_PAIRS for s in sweeps):
+        heads.append("study's published data")
+    if not any(s.rec.kind != LEGACY_PAIRS for s in sweeps):
+        heads.append("ours")
+    rows = []
+    for key in analysis.STAT_KEYS:
+        mark = FOOTNOTES.get(key)
+        label = esc(STAT_LABELS.get(key, key))
+        if mark:
+            label += f' <sup><a href="#note-{mark}">{mark}</a></sup>'
+        printed = study.PAPER_PRINTED.get(key) if paper else None
+        cells = [label, esc(printed[1]) if printed else "–"]
+        cells += [esc(fmt_stat(key, s.stats)) for s in sweeps]
+        cells += ["not in the store"] * (len(heads) - len(cells))
+        rows.append(
+            "<tr>"
+            + "".join(f"<td{'' if i == 0 else ' class=num'}>{c}</td>" for i, c in enumerate(cells))
+            + "</tr>"
+        )
+    head = "".join(f"<th>{h}</th>" for h in heads)
+    return f'<table class="stats"><tr>{head}</tr>{"".join(rows)}</table>'
+
+
+def build_report(store: Store, out_dir: Path) -> Path:
+    """Write index.html and its PNG figures into ``out_dir``; returns the path of index.html."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    sweeps, load_notes = load_sweeps(store)
+    traces = list(store.iter_records(TRACE_KIND))
+    render = Renderer(out_dir)
+    toc: list[tuple[str, str]] = [("statistics", "Statistics: the paper, the study's data, ours")]
+    body: list[str] = []
+
+    gammas = sorted({s.gamma for s in sweeps if np.isfinite(s.gamma)})
+    stats_html = ['<h2 id="statistics">Statistics (METHOD §7)</h2>']
+    if not sweeps:
+        stats_html.append(
+            '<div class="skipped">No pair sweeps in the store: run <code>coro import-legacy '
+            "../shared/legacy</code> (the study's published data) or <code>coro pairs</code>.</div>"
+        )
+    for g in gammas:
+        at = [s for s in sweeps if s.gamma == g]
+        stats_html.append(f"<h3>Γ = {g:g} s⁻¹</h3>{stats_table(g, at)}")
+    stats_html.append(
+        '<p class="foot">Rates use the correct denominators (n·(n−1) pairs). The paper\'s column '
+        "quotes what it prints, for Γ = 10 s⁻¹.</p>"
+        f'<p class="foot" id="note-a"><sup>a</sup> {esc(study.DENOMINATOR_NOTE)}</p>'
+        f'<p class="foot" id="note-b"><sup>b</sup> {esc(study.WITHIN_LABEL_NOTE)}</p>'
+    )
+    body += stats_html
+
+    toc.append(("gamma", "Fig. 6B: dependence on Γ"))
+    series: dict[str, list[tuple[float, dict[str, Any]]]] = {}
+    for s in sweeps:
+        if s.stats is not None:
+            series.setdefault(KIND_LABELS.get(s.rec.kind, s.rec.kind), []).append(
+                (s.gamma, s.stats)
+            )
+    for label, points in series.items():
+        seen: dict[float, dict[str, Any]] = {}
+        for g, st in points:
+            seen.setdefault(g, st)  # one sweep per Γ: the first by key
+        series[label] = sorted(seen.items())
+    body.append('<h2 id="gamma">Dependence on the LIF decay rate Γ</h2>')
+    body.append(
+        render(
+            "gamma-fig6b",
+            "Fig. 6B — learning success and stability against Γ",
+            "<b>A</b>: the learned success rate, of all pairs and of pairs whose feedback ran; "
+            "<b>B</b>: the median stability of learned gaits (pairs with mean feedback &gt; 0). "
+            "One line per kind of sweep run at two or more Γ (the first sweep by key where a "
+            "Γ has several).",
+            lambda p: figures.plot_gamma(series, p),
+        )
+    )
+    for s in sweeps:
+        toc.append((s.anchor, s.label[0].upper() + s.label[1:]))
+        body.append(sweep_section(store, s, traces, render))
+
+    notes = load_notes + [f"figure failed: {f}" for f in render.failures]
+    meta = (
+        f"Store <code>{esc(store.root)}</code> · {len(sweeps)} pair sweep(s) · generated "
+        f"{esc(_dt.datetime.now().isoformat(timespec='seconds'))} · reproduces Szorkovszky, "
+        "Veenstra &amp; Glette (2023), §3.7 and §4"
+    )
+    if notes:
+        meta += "".join(f'<div class="skipped">{esc(n)}</div>' for n in notes)
+    html = page("Social learning of robot gaits: pair-sweep report", meta, toc, "".join(body))
+    index = out_dir / "index.html"
+    tmp = out_dir / f".index.html.{os.getpid()}"
+    tmp.write_text(html, encoding="utf-8")
+    os.replace(tmp, index)
+    return index
