@@ -384,6 +384,11 @@ def _free_table(free) -> None:
 
 
 def _report_failures(report, what: str) -> bool:
+    for path in report.corrupt:
+        typer.echo(
+            f"coro: {what} job {path} was corrupt (checksum or done-record); moved to quarantine and redone",
+            err=True,
+        )
     for label, key, err in report.failed:
         typer.echo(f"coro: {what} {label} ({key[:12]}) failed: {err}", err=True)
     for label, key, err in report.skipped_failed:

@@ -103,12 +103,10 @@ class JoblibRunner:
     def __call__(self, fn: Callable[..., Any], args: Sequence[tuple[Any, ...]]) -> list[Any]:
         if self.n_jobs == 1 or self.backend == "sequential":
             return sequential_runner(fn, args)
-        if self._parallel is None:
-            import joblib
-
-            self._parallel = joblib.Parallel(n_jobs=self.n_jobs, backend=self.backend)
         import joblib
 
+        if self._parallel is None:
+            self._parallel = joblib.Parallel(n_jobs=self.n_jobs, backend=self.backend)
         return list(self._parallel(joblib.delayed(fn)(*a) for a in args))
 
     def __getstate__(self) -> dict[str, Any]:

@@ -47,6 +47,7 @@ class RunReport:
     ran: int
     failed: tuple[tuple[str, str, str], ...]  # (label, key, error)
     skipped_failed: tuple[tuple[str, str, str], ...]  # failed before, not retried
+    corrupt: tuple[str, ...] = ()  # folders that failed their checks and were redone
 
     @property
     def ok(self) -> bool:
@@ -140,11 +141,15 @@ def run_jobs(
         unique.setdefault(job.spec.key, job)
     todo: list[Job] = []
     skipped: list[tuple[str, str, str]] = []
+    corrupt: list[str] = []
     done = 0
     for job in unique.values():
         status = store.status(job.spec)
         if status == "done":
             done += 1
+        elif status == "corrupt":
+            corrupt.append(str(store.job_dir(job.spec.kind, job.spec.key)))
+            todo.append(job)
         elif status == "failed" and not retry_failed:
             err = _failure_message(store, job.spec)
             skipped.append((job.label, job.spec.key, err))
@@ -172,7 +177,7 @@ def run_jobs(
                     bar.update(1)
     finally:
         bar.close()
-    return RunReport(len(unique), done, len(todo), tuple(failed), tuple(skipped))
+    return RunReport(len(unique), done, len(todo), tuple(failed), tuple(skipped), tuple(corrupt))
 
 
 def _delayed(root: str, job: Job):

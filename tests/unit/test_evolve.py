@@ -187,3 +187,33 @@ def test_progress_reports_every_chunk() -> None:
     # chunking changes nothing in the result
     plain = make_run(2, generations=3).run()
     assert np.array_equal(plain.X, res.X)
+
+
+def test_evaluate_locomotion_short_episode_is_deterministic() -> None:
+    from coroboree.evolve import evaluate_locomotion
+    from tests.conftest import random_genotypes
+
+    genes, _ = random_genotypes("quad", 3)
+    a = evaluate_locomotion("quad", genes, [1, 2, 3], stage_frames=40)
+    b = evaluate_locomotion("quad", genes, [1, 2, 3], stage_frames=40)
+    assert a.shape == (4,) and np.all(np.isfinite(a)) and np.array_equal(a, b)
+    singles = [evaluate_locomotion("quad", genes, [s], stage_frames=40) for s in (1, 2, 3)]
+    assert np.array_equal(a, np.median(np.array(singles), axis=0))
+
+
+def test_unstable_simulation_gives_the_worst_fitness(monkeypatch: pytest.MonkeyPatch) -> None:
+    from coroboree import episode
+    from coroboree.evolve import WORST_LOCOMOTION, evaluate_locomotion
+
+    calls = []
+
+    def unstable(*args, **kwargs):
+        calls.append(kwargs["seed"])
+        if len(calls) == 2:
+            raise episode.SimulationError("test: unstable")
+        return real(*args, **kwargs)
+
+    real = episode.run_episode
+    monkeypatch.setattr(episode, "run_episode", unstable)
+    f = evaluate_locomotion("quad", [5] * 32, [1, 2, 3], stage_frames=20)
+    assert np.array_equal(f, np.full(4, WORST_LOCOMOTION)) and calls == [1, 2]
