@@ -512,6 +512,155 @@ def learn(
         typer.echo(f"plot: {plot}")
 
 
+ResumeEvoOpt = Annotated[
+    bool,
+    typer.Option("--resume", help="Continue interrupted runs from their last whole generation."),
+]
+
+
+def _stage_line(r) -> str:
+    return f"{r.stage}: {r.total} job(s), {r.already_done} already done, {r.ran} run"
+
+
+@app.command("evolve")
+@handles_errors
+def evolve(
+    config: ConfigArg,
+    resume: ResumeEvoOpt = False,
+    workers: WorkersOpt = None,
+    backend: BackendOpt = None,
+    scheduler: SchedulerOpt = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """NSGA-III locomotion runs (per morphology and run) and their final re-evaluation."""
+    from coroboree import api
+
+    cfg, st = _load(config, store, workers, backend, scheduler)
+    for r in api.run_evolve(cfg, st, resume):
+        typer.echo(_stage_line(r))
+
+
+@app.command("select")
+@handles_errors
+def select(
+    config: ConfigArg,
+    workers: WorkersOpt = None,
+    backend: BackendOpt = None,
+    scheduler: SchedulerOpt = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Eq. 5: one controller per objective from every re-evaluated run (3 or 4 per run)."""
+    from coroboree import api
+
+    cfg, st = _load(config, store, workers, backend, scheduler)
+    res, rows = api.run_select(cfg, st)
+    typer.echo(_stage_line(res))
+    typer.echo(
+        f"{'robot':14s} {'body':5s} {'run':>3s} {'obj':>3s} {'z':>3s} {'free period s':>14s}  F1..F4"
+    )
+    for r in rows:
+        fs = " ".join(f"{v:7.3f}" for v in r["objectives"])
+        note = "" if r["free_period_s"] > 0 else "  (no gait: no filter evolved)"
+        typer.echo(
+            f"{r['robot_id']:14s} {r['morphology']:5s} {r['run']:3d} {r['objective']:3d} {r['z']:3d} {r['free_period_s']:14.3f}  {fs}{note}"
+        )
+
+
+@app.command("filter-evolve")
+@handles_errors
+def filter_evolve(
+    config: ConfigArg,
+    resume: ResumeEvoOpt = False,
+    workers: WorkersOpt = None,
+    backend: BackendOpt = None,
+    scheduler: SchedulerOpt = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Filter evolution for entrainment for every selected robot, then the evolved robot set."""
+    from coroboree import api
+
+    cfg, st = _load(config, store, workers, backend, scheduler)
+    res, ch = api.run_filter_evolve(cfg, st, resume)
+    typer.echo(_stage_line(res))
+    if ch.excluded:
+        typer.echo("no free gait, left out: " + ", ".join(ch.excluded))
+    typer.echo(f"evolved robots: {len(ch.filters)} (job {ch.robots.key[:12]})")
+
+
+@app.command("run")
+@handles_errors
+def run(
+    config: ConfigArg,
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume", help="Continue interrupted evolution runs and retry failed pairs."
+        ),
+    ] = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Report folder (default report/<config name>).")
+    ] = None,
+    workers: WorkersOpt = None,
+    backend: BackendOpt = None,
+    scheduler: SchedulerOpt = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """The whole pipeline: evolve, select, filter-evolve, record-free, pairs, analyze, report."""
+    from coroboree import api
+
+    cfg, st = _load(config, store, workers, backend, scheduler)
+    result = api.run_pipeline(cfg, st, resume, out, log=typer.echo)
+    _free_table(result.pairs.free)
+    bad = _report_failures(result.pairs.free.report, "free run")
+    for _, rep, _ in result.pairs.sweeps:
+        bad |= _report_failures(rep, "pair")
+    for r in result.stats:
+        s = r.stats
+        typer.echo(
+            f"{r.kind} Γ={s['gamma']:g}: {s['n_robots']} robots, {s['n_pairs']} pairs, sync success "
+            f"{_fmt(s['sync_success'], 'pct')}, learned success {_fmt(s['learn_success'], 'pct')} "
+            f"({_fmt(s['learn_success_ran'], 'pct')} of {s['feedback_ran']} that ran)"
+        )
+    typer.echo(f"report: {result.report}")
+    if bad:
+        raise typer.Exit(1)
+
+
+@app.command("status")
+@handles_errors
+def status(
+    config: Annotated[
+        Path | None, typer.Argument(help="Experiment TOML; without it, what the store holds.")
+    ] = None,
+    store: StoreOpt = None,
+    debug: DebugOpt = False,
+) -> None:
+    """Per stage: how many jobs are done, missing, failed (or corrupt)."""
+    from coroboree import api
+
+    if config is None:
+        st = _store(store)
+        typer.echo(f"store {st.root}")
+        typer.echo(f"{'kind':16s} {'done':>6s} {'corrupt':>8s} {'failed':>7s}")
+        for row in api.store_summary(st):
+            typer.echo(f"{row['kind']:16s} {row['done']:6d} {row['corrupt']:8d} {row['failed']:7d}")
+        return
+    cfg, st = _load(config, store)
+    typer.echo(f"{cfg.name} in store {st.root}")
+    typer.echo(
+        f"{'stage':18s} {'jobs':>5s} {'done':>5s} {'missing':>8s} {'failed':>7s} {'corrupt':>8s}"
+    )
+    for row in api.pipeline_status(cfg, st):
+        typer.echo(
+            f"{row['stage']:18s} {row['jobs']:5d} {row['done']:5d} {row['missing']:8d} {row['failed']:7d} "
+            f"{row['corrupt']:8d}  {row['note']}"
+        )
+
+
 @app.command("report")
 @handles_errors
 def report(

@@ -439,3 +439,305 @@ def explain(store: Store, key: str) -> list[dict[str, Any]]:
     if not out:
         raise CoroError(f"no job with a key starting {key!r} in the store {store.root}")
     return out
+
+
+# --- evolution ------------------------------------------------------------------------
+
+
+class _Bars:
+    """One tqdm bar per evolution job: evaluations done, best value per objective."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.bars: dict[str, Any] = {}
+
+    def __call__(self, label: str, done: int, total: int, best: tuple[float, ...]) -> None:
+        if not self.enabled:
+            return
+        from tqdm import tqdm
+
+        bar = self.bars.get(label)
+        if bar is None:
+            bar = self.bars[label] = tqdm(total=total, desc=label, unit="eval", dynamic_ncols=True)
+        bar.total = total
+        bar.n = done
+        bar.set_postfix_str("best " + " ".join(f"{b:.3g}" for b in best), refresh=False)
+        bar.refresh()
+
+    def close(self) -> None:
+        for bar in self.bars.values():
+            bar.close()
+        self.bars.clear()
+
+
+@dataclass(frozen=True)
+class StageResult:
+    """What one in-process stage did: jobs total, already done, run now."""
+
+    stage: str
+    total: int
+    already_done: int
+    ran: int
+
+
+def _in_process(store: Store, specs: list[JobSpec], compute: Any, stage: str) -> StageResult:
+    done = 0
+    ran = 0
+    for spec in specs:
+        if store.status(spec) == "done":
+            done += 1
+            continue
+        try:
+            tables = compute(spec)
+        except CoroError:
+            raise
+        except Exception as exc:
+            store.record_failure(spec, f"{type(exc).__name__}: {exc}")
+            raise CoroError(
+                f"{stage} job {spec.key[:12]} failed: {type(exc).__name__}: {exc}"
+            ) from exc
+        store.write_job(spec, tables, info={"stage": stage})
+        store.clear_checkpoints(spec.kind, spec.key)
+        ran += 1
+    return StageResult(stage, len(specs), done, ran)
+
+
+def run_evolve(
+    cfg: Any, store: Store, resume: bool = False, progress: bool = True
+) -> list[StageResult]:
+    """Every evolve job of the config, then the final re-evaluation of each."""
+    from coroboree import evolution_jobs as ej
+    from coroboree.jobs import ordered_runner
+
+    ch = ej.chain(cfg, store)
+    bars = _Bars(progress)
+    try:
+        with ordered_runner(cfg.runner) as runner:
+            evo = _in_process(
+                store,
+                list(ch.evolve),
+                lambda s: ej.compute_evolve(store, s, cfg.bodies, runner, resume, bars),
+                "evolve",
+            )
+            bars.close()
+            re = _in_process(
+                store,
+                list(ch.reevaluate),
+                lambda s: ej.compute_reevaluate(store, s, cfg.bodies, runner),
+                "reevaluate",
+            )
+    finally:
+        bars.close()
+    return [evo, re]
+
+
+def run_select(cfg: Any, store: Store) -> tuple[StageResult, list[dict[str, Any]]]:
+    """Eq. 5 on every re-evaluated run; returns the selected robots."""
+    from coroboree import evolution_jobs as ej
+    from coroboree.jobs import ordered_runner
+
+    ch = ej.chain(cfg, store)
+    missing = [s for s in ch.reevaluate if store.status(s) != "done"]
+    if missing:
+        raise CoroError(
+            f"{len(missing)} of {len(ch.reevaluate)} evolution runs are not done: run 'coro evolve' first"
+        )
+    with ordered_runner(cfg.runner) as runner:
+        res = _in_process(
+            store,
+            list(ch.select),
+            lambda s: ej.compute_select(store, s, cfg.bodies, runner),
+            "select",
+        )
+    rows = []
+    for s in ch.select:
+        rec = store.record(ej.SELECT, s.key)
+        rows += store.read_table(rec, "selected", ej.SELECTED).to_pylist()
+    return res, rows
+
+
+def run_filter_evolve(
+    cfg: Any, store: Store, resume: bool = False, progress: bool = True
+) -> tuple[StageResult, Any]:
+    """Filter evolution for every selected robot with a gait, then the evolved robot set."""
+    from coroboree import evolution_jobs as ej
+    from coroboree.jobs import ordered_runner
+
+    ch = ej.chain(cfg, store)
+    if ch.robots is None:
+        raise CoroError("not every evolution run has its selection: run 'coro select' first")
+    bars = _Bars(progress)
+    try:
+        with ordered_runner(cfg.runner) as runner:
+            res = _in_process(
+                store,
+                list(ch.filters),
+                lambda s: ej.compute_filter(store, s, cfg.bodies, runner, resume, bars),
+                "filter-evolve",
+            )
+    finally:
+        bars.close()
+    _in_process(store, [ch.robots], lambda s: ej.compute_robots(store, s), "robots")
+    return res, ch
+
+
+def evolved_robots(cfg: Any, store: Store) -> list[Any]:
+    """This config's evolved robot set (the robots job of its chain)."""
+    from coroboree import evolution_jobs as ej
+    from coroboree.robots import robot_from_genes
+
+    ch = ej.chain(cfg, store)
+    rec = store.record(ej.ROBOTS, ch.robots.key) if ch.robots is not None else None
+    if rec is None:
+        raise CoroError(
+            f"this config's evolved robots are not in the store {store.root} "
+            "(run 'coro evolve', 'coro select' and 'coro filter-evolve', or 'coro run')"
+        )
+    rows = store.read_table(rec, "robots", schemas.ROBOTS).to_pylist()
+    return [
+        robot_from_genes(r["robot_id"], r["morphology"], r["cpg_body"], r["filter"], "evolved")
+        for r in rows
+    ]
+
+
+# --- the whole pipeline -----------------------------------------------------------------
+
+
+def pipeline_status(cfg: Any, store: Store) -> list[dict[str, Any]]:
+    """Per stage of the config's pipeline: jobs done, missing, failed, corrupt (as far as known)."""
+    from coroboree import evolution_jobs as ej
+    from coroboree.freerun import FreeRunSettings, free_spec
+
+    def count(stage: str, specs: list[JobSpec], note: str = "") -> dict[str, Any]:
+        states = [store.status(s) for s in specs]
+        return {
+            "stage": stage,
+            "jobs": len(specs),
+            "done": states.count("done"),
+            "missing": states.count("missing"),
+            "failed": states.count("failed"),
+            "corrupt": states.count("corrupt"),
+            "note": note,
+        }
+
+    rows = []
+    robots = None
+    if cfg.robots.source == "evolved":
+        ch = ej.chain(cfg, store)
+        rows += [
+            count("evolve", list(ch.evolve)),
+            count("reevaluate", list(ch.reevaluate)),
+            count("select", list(ch.select)),
+        ]
+        known = "" if ch.robots is not None else "known once every run is selected"
+        rows.append(count("filter-evolve", list(ch.filters), known))
+        rows.append(count("robots", [ch.robots] if ch.robots else [], known))
+        if ch.robots is not None and store.status(ch.robots) == "done":
+            robots = evolved_robots(cfg, store)
+    else:
+        from coroboree.robots import robots_in_store
+
+        robots = robots_in_store(store, (LEGACY_ROBOTS,)) or None
+        rows.append(
+            {
+                "stage": "import-legacy",
+                "jobs": 1,
+                "done": int(robots is not None),
+                "missing": int(robots is None),
+                "failed": 0,
+                "corrupt": 0,
+                "note": "",
+            }
+        )
+    if robots is None:
+        for stage in ("record-free", "pairs", "pair-sweep"):
+            rows.append(
+                {
+                    "stage": stage,
+                    "jobs": 0,
+                    "done": 0,
+                    "missing": 0,
+                    "failed": 0,
+                    "corrupt": 0,
+                    "note": "known once the robots are",
+                }
+            )
+        return rows
+    settings = FreeRunSettings(seconds=cfg.protocol.seconds, drive=cfg.protocol.drive)
+    specs = {r.robot_id: free_spec(r, settings, cfg.bodies) for r in robots}
+    rows.append(count("record-free", list(specs.values())))
+    if not all(store.status(s) == "done" for s in specs.values()):
+        rows.append(
+            {
+                "stage": "pairs",
+                "jobs": 0,
+                "done": 0,
+                "missing": 0,
+                "failed": 0,
+                "corrupt": 0,
+                "note": "known once every free run is done",
+            }
+        )
+        return rows
+    from coroboree.freerun import load_free
+
+    summaries = {
+        rid: load_free(store, store.record(s.kind, s.key)).summary for rid, s in specs.items()
+    }
+    free = FreeRunsResult(tuple(robots), {k: s.key for k, s in specs.items()}, summaries, None)
+    from coroboree.pairs import sweep_spec
+
+    for gamma in cfg.protocol.gammas:
+        jobs = pair_jobs(cfg, store, free, gamma)
+        rows.append(count(f"pairs Γ={gamma:g}", [j.spec for j in jobs]))
+        if jobs:
+            settings_d = {
+                "protocol": jobs[0].spec.params["protocol"],
+                "d_window": cfg.protocol.d_window,
+            }
+            rows.append(
+                count(
+                    f"pair-sweep Γ={gamma:g}",
+                    [sweep_spec(gamma, [j.spec.key for j in jobs], settings_d)],
+                )
+            )
+    return rows
+
+
+@dataclass(frozen=True)
+class RunResult:
+    stages: tuple[str, ...]
+    pairs: PairsResult
+    report: Path
+    stats: list[SweepStats]
+
+
+def run_pipeline(
+    cfg: Any, store: Store, resume: bool = False, report_dir: Path | None = None, log: Any = print
+) -> RunResult:
+    """evolve → select → filter-evolve → record-free → pairs → analyze → report, skipping done jobs."""
+    from coroboree.report.build import build_report
+
+    lines = []
+    if cfg.robots.source == "evolved":
+        for r in run_evolve(cfg, store, resume):
+            lines.append(f"{r.stage}: {r.ran} run, {r.already_done} already done")
+            log(lines[-1])
+        res, _ = run_select(cfg, store)
+        lines.append(f"select: {res.ran} run, {res.already_done} already done")
+        log(lines[-1])
+        res, ch = run_filter_evolve(cfg, store, resume)
+        lines.append(
+            f"filter-evolve: {res.ran} run, {res.already_done} already done; {len(ch.filters)} robots"
+        )
+        log(lines[-1])
+    pairs = run_pairs(cfg, store, resume=resume)
+    for g, rep, _key in pairs.sweeps:
+        lines.append(
+            f"pairs Γ={g:g}: {rep.ran} run, {rep.already_done} already done, {len(rep.failed)} failed"
+        )
+        log(lines[-1])
+    stats = analyze(store)
+    out = report_dir or Path("report") / cfg.name
+    path = build_report(store, out)
+    return RunResult(tuple(lines), pairs, path, stats)

@@ -210,3 +210,30 @@ class _single_threaded_numerics:
                 os.environ.pop(k, None)
             else:
                 os.environ[k] = v
+
+
+@contextmanager
+def ordered_runner(
+    runner: RunnerConfig,
+) -> Iterator[Callable[[Callable[..., Any], Sequence[tuple[Any, ...]]], list[Any]]]:
+    """A ``runner(fn, args) -> results in order`` for evaluations inside one job (evolution).
+
+    loky keeps its worker processes (and their compiled models) alive between
+    calls; with the dask backend one client serves every call.
+    """
+    import joblib
+
+    if runner.backend == "sequential" or runner.workers == 1:
+        yield lambda fn, args: [fn(*a) for a in args]
+        return
+    if runner.backend == "dask":
+        with _dask_client(runner, runner.workers), joblib.parallel_config(backend="dask"):
+            par = joblib.Parallel(return_as="list")
+            yield lambda fn, args: list(par(joblib.delayed(fn)(*a) for a in args))
+        return
+    if runner.backend == "ray":
+        with parallel(runner, 2):  # registers the ray backend
+            pass
+    par = joblib.Parallel(n_jobs=runner.workers, backend=runner.backend, return_as="list")
+    with _single_threaded_numerics():
+        yield lambda fn, args: list(par(joblib.delayed(fn)(*a) for a in args))

@@ -140,6 +140,23 @@ class Store:
     def failed_path(self, kind: str, key: str) -> Path:
         return self.root / "failed" / kind / f"{key}.json"
 
+    def checkpoint_dir(self, kind: str, key: str) -> Path:
+        """Where a long job keeps its checkpoints until it is done."""
+        return self.root / "checkpoints" / kind / key
+
+    def write_checkpoint(self, kind: str, key: str, name: str, data: bytes) -> Path:
+        """Write ``data`` atomically as checkpoint file ``name`` of a job."""
+        folder = self.checkpoint_dir(kind, key)
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / name
+        tmp = path.with_name(_temp_name("." + name))
+        tmp.write_bytes(data)
+        os.replace(tmp, path)
+        return path
+
+    def clear_checkpoints(self, kind: str, key: str) -> None:
+        shutil.rmtree(self.checkpoint_dir(kind, key), ignore_errors=True)
+
     # Reading -----------------------------------------------------------
     def _load_record(self, kind: str, key: str) -> JobRecord | None:
         path = self.job_dir(kind, key)

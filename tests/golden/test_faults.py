@@ -29,8 +29,22 @@ def config(legacy_dir, tmp_path_factory) -> Path:
 
 def start(config: Path, store: Path, *extra: str) -> subprocess.Popen:
     return subprocess.Popen(
-        [sys.executable, "-m", "coroboree.cli", "pairs", str(config), "--robots", ROBOTS, "--store", str(store), *extra],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        [
+            sys.executable,
+            "-m",
+            "coroboree.cli",
+            "pairs",
+            str(config),
+            "--robots",
+            ROBOTS,
+            "--store",
+            str(store),
+            *extra,
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
 
 
@@ -47,7 +61,11 @@ def sweep_rows(store: Path) -> list[tuple]:
 
 
 def n_done(store: Path, kind: str) -> int:
-    return len(list((store / "jobs" / kind).glob("*/*/done.json"))) if (store / "jobs" / kind).is_dir() else 0
+    return (
+        len(list((store / "jobs" / kind).glob("*/*/done.json")))
+        if (store / "jobs" / kind).is_dir()
+        else 0
+    )
 
 
 @pytest.fixture(scope="module")
