@@ -458,7 +458,9 @@ class _Bars:
 
         bar = self.bars.get(label)
         if bar is None:
-            bar = self.bars[label] = tqdm(total=total, desc=label, unit="eval", dynamic_ncols=True)
+            bar = self.bars[label] = tqdm(
+                total=total, desc=label, unit="eval", dynamic_ncols=True, disable=None
+            )
         bar.total = total
         bar.n = done
         bar.set_postfix_str("best " + " ".join(f"{b:.3g}" for b in best), refresh=False)
@@ -719,6 +721,11 @@ def run_pipeline(
     from coroboree.report.build import build_report
 
     lines = []
+    legacy = Path(cfg.robots.legacy_path)
+    if legacy.is_dir():  # the study's published sweeps, for the report's comparison
+        imp = import_legacy(legacy, store)
+        lines.append(f"import-legacy: {len(imp.written)} written, {len(imp.skipped)} already done")
+        log(lines[-1])
     if cfg.robots.source == "evolved":
         for r in run_evolve(cfg, store, resume):
             lines.append(f"{r.stage}: {r.ran} run, {r.already_done} already done")

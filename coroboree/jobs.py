@@ -162,7 +162,7 @@ def run_jobs(
         initial=done,
         desc=desc,
         unit="job",
-        disable=not progress,
+        disable=None if progress else True,  # None: a bar only on a terminal
         dynamic_ncols=True,
     )
     try:

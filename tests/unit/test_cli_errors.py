@@ -1,0 +1,159 @@
+"""Bad input at the command line: one line, exit 1 (usage errors 2), no traceback, store untouched."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import random_genotypes
+
+
+def coro(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "coroboree.cli", *args], capture_output=True, text=True, timeout=300
+    )
+
+
+def snapshot(root: Path) -> dict[str, str]:
+    if not root.exists():
+        return {}
+    return {
+        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
+
+
+def one_line(r: subprocess.CompletedProcess, needle: str, code: int = 1) -> None:
+    assert r.returncode == code, (r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0], r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.fixture(scope="module")
+def robots(tmp_path_factory) -> tuple[Path, Path]:
+    folder = tmp_path_factory.mktemp("robots")
+    out = []
+    for morph, seed in (("quad", 1), ("hex", 2)):
+        cb, f = random_genotypes(morph, seed)
+        path = folder / f"{morph}_random.json"
+        path.write_text(json.dumps({"morphology": morph, "cpg_body": cb, "filter": f}))
+        out.append(path)
+    return tuple(out)
+
+
+@pytest.fixture
+def store(tmp_path, robots) -> Path:
+    """A store holding one done job, to check that bad commands leave it alone."""
+    st = tmp_path / "store"
+    cfg = tmp_path / "ok.toml"
+    cfg.write_text("[protocol]\nseconds = 10.0\n[runner]\nbackend = 'sequential'\n")
+    r = coro("record-free", str(cfg), "--robots", f"{robots[0]},{robots[1]}", "--store", str(st))
+    assert r.returncode == 0, r.stderr
+    return st
+
+
+@pytest.mark.parametrize(
+    "text,needle",
+    [
+        ("[protocol\n", "malformed TOML"),
+        ("[protocol]\nsecs = 60\n", "protocol.secs: unknown key"),
+        ("[protocol]\nseconds = 'a minute'\n", "protocol.seconds: expected a number"),
+        ("[protocol]\nseconds = 1.0\n", "protocol.seconds: must be at least 10 s"),
+        ("[runner]\nbackend = 'spark'\n", "runner.backend: unknown backend"),
+    ],
+)
+def test_bad_config(tmp_path, store, robots, text, needle):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    before = snapshot(store)
+    one_line(
+        coro("pairs", str(cfg), "--robots", f"{robots[0]},{robots[1]}", "--store", str(store)),
+        needle,
+    )
+    assert snapshot(store) == before
+
+
+def test_unknown_backend_option(tmp_path, store, robots):
+    cfg = tmp_path / "ok.toml"
+    before = snapshot(store)
+    r = coro(
+        "pairs",
+        str(cfg),
+        "--robots",
+        f"{robots[0]},{robots[1]}",
+        "--store",
+        str(store),
+        "--backend",
+        "spark",
+    )
+    one_line(r, "unknown backend 'spark'")
+    assert snapshot(store) == before
+
+
+def test_unreachable_scheduler(tmp_path, robots):
+    cfg = tmp_path / "ok.toml"
+    cfg.write_text("[protocol]\nseconds = 10.0\n")
+    r = coro(
+        "record-free",
+        str(cfg),
+        "--robots",
+        f"{robots[0]},{robots[1]}",
+        "--store",
+        str(tmp_path / "s"),
+        "--scheduler",
+        "tcp://127.0.0.1:9",
+    )
+    one_line(r, "cannot reach the Dask scheduler at tcp://127.0.0.1:9")
+
+
+def test_missing_store(tmp_path):
+    one_line(coro("report", "--store", str(tmp_path / "nope")), "does not exist")
+    one_line(coro("analyze", "--store", str(tmp_path / "nope")), "no pair sweeps")
+    assert not (tmp_path / "nope").exists()
+
+
+def test_missing_config(tmp_path):
+    one_line(
+        coro("run", str(tmp_path / "none.toml"), "--store", str(tmp_path)), "config file not found"
+    )
+
+
+def test_usage_errors_exit_2(tmp_path):
+    assert coro("pairs").returncode == 2
+    assert coro("sim", "x", "--seconds", "abc").returncode == 2
+    assert coro("frobnicate").returncode == 2
+
+
+def test_sim_bad_robots(tmp_path, robots, store):
+    before = snapshot(store)
+    one_line(coro("sim", "no_such_robot", "--store", str(store)), "unknown robot 'no_such_robot'")
+    short = tmp_path / "short.json"
+    short.write_text(json.dumps({"morphology": "hex", "cpg_body": [1] * 10, "filter": None}))
+    one_line(coro("sim", str(short), "--store", str(store)), "genes, expected 37")
+    high = tmp_path / "high.json"
+    cb, _ = random_genotypes("quad", 3)
+    high.write_text(json.dumps({"morphology": "quad", "cpg_body": [12] + cb[1:]}))
+    one_line(coro("sim", str(high), "--store", str(store)), "outside 0..10")
+    one_line(
+        coro("sim", str(robots[0]), "--seconds", "0", "--store", str(store)),
+        "duration must be positive",
+    )
+    assert snapshot(store) == before
+
+
+def test_sim_prints_the_summary(robots, tmp_path):
+    png = tmp_path / "run.png"
+    r = coro(
+        "sim", str(robots[1]), "--seconds", "3", "--plot", str(png), "--store", str(tmp_path / "s")
+    )
+    assert r.returncode == 0, r.stderr
+    for word in ("distance", "speed", "mean height", "period", "stability", "steps/period"):
+        assert word in r.stdout
+    assert png.read_bytes()[:4] == b"\x89PNG"
