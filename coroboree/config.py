@@ -97,7 +97,11 @@ class ProtocolConfig:
 
 @dataclass(frozen=True)
 class EvolutionConfig:
-    """Locomotion evolution with NSGA-III (METHOD §4)."""
+    """Locomotion evolution with NSGA-III (METHOD §4).
+
+    lateral: "paper" penalises stage 1's sideways motion in F1–F3 as Eqs. 1–3
+    print it; "published" each stage's own, as the authors' code does.
+    """
 
     runs: int = 5
     population: int = 168
@@ -109,10 +113,16 @@ class EvolutionConfig:
     mutation_gene_prob: float = 0.05
     stage_seconds: float = 10.0
     ramp_frames: int = 20
+    lateral: str = "paper"
 
     def validate(self, key: str) -> None:
         from math import comb
 
+        _check(
+            self.lateral in ("paper", "published"),
+            f"{key}.lateral",
+            "expected 'paper' or 'published'",
+        )
         _check(self.runs >= 1, f"{key}.runs", "must be at least 1")
         _check(self.generations >= 1, f"{key}.generations", "must be at least 1")
         _check(self.partitions >= 1, f"{key}.partitions", "must be at least 1")

@@ -103,7 +103,6 @@ def evolve_spec(cfg: Any, morphology: str, run: int) -> JobSpec:
             "seed": _seed(cfg, "evolve", morphology, run),
             "evolution": dataclasses.asdict(cfg.evolution),
             "body": params_dict(body_params(morphology, cfg.bodies.get(morphology))),
-            "lateral": "paper",
         },
     )
 
@@ -283,7 +282,7 @@ def compute_evolve(
     p = spec.params
     evo = EvolutionConfig(**_tuples(p["evolution"]))
     problem = locomotion_problem(
-        p["morphology"], evo, p["seed"], bodies=bodies, lateral=p["lateral"], runner=runner
+        p["morphology"], evo, p["seed"], bodies=bodies, lateral=evo.lateral, runner=runner
     )
     return run_evolution(
         store,
@@ -323,7 +322,7 @@ def compute_reevaluate(
     p = evo_rec.params
     evo = EvolutionConfig(**_tuples(p["evolution"]))
     problem = locomotion_problem(
-        p["morphology"], evo, p["seed"], bodies=bodies, lateral=p["lateral"], runner=runner
+        p["morphology"], evo, p["seed"], bodies=bodies, lateral=evo.lateral, runner=runner
     )
     X = np.array([r["genes"] for r in rows], dtype=np.int64)
     F = reevaluate_locomotion(problem, X, spec.params["evaluations"])

@@ -47,3 +47,39 @@ def random_genotypes(morphology: str, seed: int) -> tuple[list[int], list[int]]:
     cpg_body = rng.integers(1, 11, layout.genotype_length).tolist()
     filt = rng.integers(1, 11, layout.filter_genes).tolist()
     return cpg_body, filt
+
+
+def coro(*args: str, timeout: float = 600):
+    """Run the ``coro`` command in a subprocess; returns the CompletedProcess."""
+    import subprocess
+    import sys
+
+    return subprocess.run(
+        [sys.executable, "-m", "coroboree.cli", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def snapshot(root: Path) -> dict[str, str]:
+    """sha256 of every file under ``root`` (to check that a command changed nothing)."""
+    import hashlib
+
+    if not root.exists():
+        return {}
+    return {
+        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(root.rglob("*"))
+        if p.is_file()
+    }
+
+
+def assert_one_line_error(r, *needles: str) -> None:
+    """Exit code 1, exactly one line on stderr holding every needle, no traceback."""
+    assert r.returncode == 1, (r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert "Traceback" not in r.stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]

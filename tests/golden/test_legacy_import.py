@@ -2,32 +2,15 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
 import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
+from tests.conftest import assert_one_line_error, coro, snapshot
+
 pytestmark = pytest.mark.golden
-
-
-def coro(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "coroboree.cli", *args], capture_output=True, text=True, timeout=300
-    )
-
-
-def snapshot(root: Path) -> dict[str, str]:
-    if not root.exists():
-        return {}
-    return {
-        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
-        for p in sorted(root.rglob("*"))
-        if p.is_file()
-    }
 
 
 @pytest.fixture(scope="module")
@@ -110,19 +93,10 @@ def broken_copy(legacy_dir, tmp_path) -> Path:
     return dest
 
 
-def _assert_one_line_error(r: subprocess.CompletedProcess, *needles: str) -> None:
-    assert r.returncode == 1, (r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1, r.stderr
-    assert "Traceback" not in r.stderr
-    for needle in needles:
-        assert needle in lines[0], lines[0]
-
-
 def test_missing_folder(imported, tmp_path):
     before = snapshot(imported)
     r = coro("import-legacy", str(tmp_path / "nope"), "--store", str(imported))
-    _assert_one_line_error(r, "nope", "not found")
+    assert_one_line_error(r, "nope", "not found")
     assert snapshot(imported) == before
 
 
@@ -130,7 +104,7 @@ def test_folder_without_the_expected_files(imported, tmp_path):
     (tmp_path / "empty").mkdir()
     before = snapshot(imported)
     r = coro("import-legacy", str(tmp_path / "empty"), "--store", str(imported))
-    _assert_one_line_error(r, "paper2_data")
+    assert_one_line_error(r, "paper2_data")
     assert snapshot(imported) == before
 
 
@@ -140,7 +114,7 @@ def test_truncated_table(imported, broken_copy):
     path.write_text("\n".join(lines[:40]) + "\n" + lines[40][: len(lines[40]) // 2] + "\n")
     before = snapshot(imported)
     r = coro("import-legacy", str(broken_copy), "--store", str(imported))
-    _assert_one_line_error(r, "singlet_adaptthresh4_sync_free_diff.txt")
+    assert_one_line_error(r, "singlet_adaptthresh4_sync_free_diff.txt")
     assert snapshot(imported) == before
 
 
@@ -150,7 +124,7 @@ def test_short_line_in_a_table(imported, broken_copy):
     lines[5] = ", ".join(lines[5].split(", ")[:10])
     path.write_text("\n".join(lines) + "\n")
     r = coro("import-legacy", str(broken_copy), "--store", str(imported))
-    _assert_one_line_error(r, "singlet_adaptthresh4_mean_input.txt:6", "expected 18 values")
+    assert_one_line_error(r, "singlet_adaptthresh4_mean_input.txt:6", "expected 18 values")
 
 
 def test_malformed_genotype_line(imported, broken_copy):
@@ -160,7 +134,7 @@ def test_malformed_genotype_line(imported, broken_copy):
     path.write_text("\n".join(lines) + "\n")
     before = snapshot(imported)
     r = coro("import-legacy", str(broken_copy), "--store", str(imported))
-    _assert_one_line_error(r, "unityhex_run2_brain1_final.txt:3", "malformed genotype")
+    assert_one_line_error(r, "unityhex_run2_brain1_final.txt:3", "malformed genotype")
     assert snapshot(imported) == before
 
 
@@ -169,7 +143,7 @@ def test_gene_out_of_range(imported, broken_copy):
     text = path.read_text().replace("body parameters:[4, ", "body parameters:[14, ", 1)
     path.write_text(text)
     r = coro("import-legacy", str(broken_copy), "--store", str(imported))
-    _assert_one_line_error(r, "unityshort_run1_brain1.txt:1", "outside 0..10")
+    assert_one_line_error(r, "unityshort_run1_brain1.txt:1", "outside 0..10")
 
 
 def test_unknown_option_is_a_usage_error(imported):
@@ -183,7 +157,7 @@ def test_debug_shows_the_traceback(tmp_path):
 
 
 def test_analyze_on_an_empty_store(tmp_path):
-    _assert_one_line_error(coro("analyze", "--store", str(tmp_path)), "no pair sweeps")
+    assert_one_line_error(coro("analyze", "--store", str(tmp_path)), "no pair sweeps")
 
 
 def test_analyze_reports_a_corrupt_table_with_its_path(imported, tmp_path):
@@ -191,4 +165,4 @@ def test_analyze_reports_a_corrupt_table_with_its_path(imported, tmp_path):
     shutil.copytree(imported, store)
     (path,) = list((store / "jobs" / "legacy-pairs").rglob("pairs.parquet"))
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
-    _assert_one_line_error(coro("analyze", "--store", str(store)), str(path), "corrupt")
+    assert_one_line_error(coro("analyze", "--store", str(store)), str(path), "corrupt")

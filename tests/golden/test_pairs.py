@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -15,16 +13,11 @@ from coroboree import api, pairs
 from coroboree.config import RunnerConfig, load_config
 from coroboree.schemas import PAIRS
 from coroboree.store import Store
+from tests.conftest import coro
 
 pytestmark = pytest.mark.golden
 
 ROBOTS = "quad_01,quad_05,hex_03"
-
-
-def coro(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "coroboree.cli", *args], capture_output=True, text=True, timeout=600
-    )
 
 
 @pytest.fixture(scope="module")

@@ -2,38 +2,12 @@
 
 from __future__ import annotations
 
-import hashlib
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-from tests.conftest import random_genotypes
-
-
-def coro(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "coroboree.cli", *args], capture_output=True, text=True, timeout=300
-    )
-
-
-def snapshot(root: Path) -> dict[str, str]:
-    if not root.exists():
-        return {}
-    return {
-        str(p.relative_to(root)): hashlib.sha256(p.read_bytes()).hexdigest()
-        for p in sorted(root.rglob("*"))
-        if p.is_file()
-    }
-
-
-def one_line(r: subprocess.CompletedProcess, needle: str, code: int = 1) -> None:
-    assert r.returncode == code, (r.stdout, r.stderr)
-    lines = r.stderr.strip().splitlines()
-    assert len(lines) == 1 and needle in lines[0], r.stderr
-    assert "Traceback" not in r.stderr
+from tests.conftest import assert_one_line_error, coro, random_genotypes, snapshot
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +47,7 @@ def test_bad_config(tmp_path, store, robots, text, needle):
     cfg = tmp_path / "bad.toml"
     cfg.write_text(text)
     before = snapshot(store)
-    one_line(
+    assert_one_line_error(
         coro("pairs", str(cfg), "--robots", f"{robots[0]},{robots[1]}", "--store", str(store)),
         needle,
     )
@@ -93,7 +67,7 @@ def test_unknown_backend_option(tmp_path, store, robots):
         "--backend",
         "spark",
     )
-    one_line(r, "unknown backend 'spark'")
+    assert_one_line_error(r, "unknown backend 'spark'")
     assert snapshot(store) == before
 
 
@@ -110,17 +84,17 @@ def test_unreachable_scheduler(tmp_path, robots):
         "--scheduler",
         "tcp://127.0.0.1:9",
     )
-    one_line(r, "cannot reach the Dask scheduler at tcp://127.0.0.1:9")
+    assert_one_line_error(r, "cannot reach the Dask scheduler at tcp://127.0.0.1:9")
 
 
 def test_missing_store(tmp_path):
-    one_line(coro("report", "--store", str(tmp_path / "nope")), "does not exist")
-    one_line(coro("analyze", "--store", str(tmp_path / "nope")), "no pair sweeps")
+    assert_one_line_error(coro("report", "--store", str(tmp_path / "nope")), "does not exist")
+    assert_one_line_error(coro("analyze", "--store", str(tmp_path / "nope")), "no pair sweeps")
     assert not (tmp_path / "nope").exists()
 
 
 def test_missing_config(tmp_path):
-    one_line(
+    assert_one_line_error(
         coro("run", str(tmp_path / "none.toml"), "--store", str(tmp_path)), "config file not found"
     )
 
@@ -133,15 +107,17 @@ def test_usage_errors_exit_2(tmp_path):
 
 def test_sim_bad_robots(tmp_path, robots, store):
     before = snapshot(store)
-    one_line(coro("sim", "no_such_robot", "--store", str(store)), "unknown robot 'no_such_robot'")
+    assert_one_line_error(
+        coro("sim", "no_such_robot", "--store", str(store)), "unknown robot 'no_such_robot'"
+    )
     short = tmp_path / "short.json"
     short.write_text(json.dumps({"morphology": "hex", "cpg_body": [1] * 10, "filter": None}))
-    one_line(coro("sim", str(short), "--store", str(store)), "genes, expected 37")
+    assert_one_line_error(coro("sim", str(short), "--store", str(store)), "genes, expected 37")
     high = tmp_path / "high.json"
     cb, _ = random_genotypes("quad", 3)
     high.write_text(json.dumps({"morphology": "quad", "cpg_body": [12] + cb[1:]}))
-    one_line(coro("sim", str(high), "--store", str(store)), "outside 0..10")
-    one_line(
+    assert_one_line_error(coro("sim", str(high), "--store", str(store)), "outside 0..10")
+    assert_one_line_error(
         coro("sim", str(robots[0]), "--seconds", "0", "--store", str(store)),
         "duration must be positive",
     )
