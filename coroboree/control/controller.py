@@ -68,28 +68,7 @@ class Controller:
             self._fast = fast
             p = self.p
             self._cpg_args = (p.w, p.bias, p.neuron, p.adj, p.drive)
-            self._frame_params = (
-                p.w,
-                p.bias,
-                p.neuron,
-                p.adj,
-                p.drive,
-                p.front,
-                p.right,
-                p.fb,
-                p.amps,
-                p.zeros,
-                p.limits,
-                p.body_order,
-                p.signs,
-                p.dir_hip,
-                p.f_neuron,
-                p.f_bias,
-                p.f_adj,
-                p.f_inw,
-                p.f_outw,
-                p.f_outbias,
-            )
+            self._frame_params = p.kernel_args()
 
     def set_state(self, x: np.ndarray, fx: np.ndarray) -> None:
         """Set membrane states directly (adaptation states start at 0)."""

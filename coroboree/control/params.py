@@ -60,6 +60,31 @@ class ControllerArrays:
     f_decay: float
     f_outbias: float
 
+    def kernel_args(self) -> tuple:
+        """The parameters in the order the compiled frame kernel takes them."""
+        return (
+            self.w,
+            self.bias,
+            self.neuron,
+            self.adj,
+            self.drive,
+            self.front,
+            self.right,
+            self.fb,
+            self.amps,
+            self.zeros,
+            self.limits,
+            self.body_order,
+            self.signs,
+            self.dir_hip,
+            self.f_neuron,
+            self.f_bias,
+            self.f_adj,
+            self.f_inw,
+            self.f_outw,
+            self.f_outbias,
+        )
+
 
 def _arr(v: object) -> np.ndarray:
     return np.ascontiguousarray(np.array(v, dtype=np.float64))
