@@ -21,14 +21,14 @@ def _cases(reference_dir):
     return json.loads((reference_dir / "protocol_cases.json").read_text())
 
 
-@pytest.mark.parametrize("index", range(10))
-def test_protocol_case(reference_dir, manifest, index):
+def _run_case(reference_dir, manifest, index: int, homeostasis: str):
+    """Our protocol on the stand-in body for reference case ``index``: (case, ref arrays, run)."""
     case = _cases(reference_dir)[index]
     ref = np.load(reference_dir / case["file"])
     kind, idx = case["learner"]
     ind = manifest["individuals"][kind][idx]
     spec = decode_controller(kind, ind["cpg_body"], ind["filter"])
-    params = ProtocolParams(n_frames=case["nframes"], homeostasis="published")
+    params = ProtocolParams(n_frames=case["nframes"], homeostasis=homeostasis)
     run = run_pair(
         Controller(spec),
         StandInBody(spec),
@@ -38,6 +38,12 @@ def test_protocol_case(reference_dir, manifest, index):
         direction=case["tilt_learner"],
         sync_period=case["learner_sync_period_frames"],
     )
+    return case, ref, run
+
+
+@pytest.mark.parametrize("index", range(10))
+def test_protocol_case(reference_dir, manifest, index):
+    case, ref, run = _run_case(reference_dir, manifest, index, "published")
     assert np.abs(run.z_teacher - ref["learner_input"]).max() <= TOL
     np.testing.assert_array_equal(sensors_of(run.free.trajectory).T, ref["free_sensors"])
     np.testing.assert_array_equal(sensors_of(run.sync.trajectory).T, ref["sync_sensors"])
@@ -67,23 +73,9 @@ def test_protocol_case(reference_dir, manifest, index):
 
 def test_the_paper_homeostasis_rule_differs_from_the_published_one(reference_dir, manifest):
     """Eq. 11 of the paper and the authors' code disagree below E/k; both are selectable."""
-    case = _cases(reference_dir)[0]
-    ref = np.load(reference_dir / case["file"])
-    kind, idx = case["learner"]
-    ind = manifest["individuals"][kind][idx]
-    spec = decode_controller(kind, ind["cpg_body"], ind["filter"])
     out = {}
     for rule in ("paper", "published"):
-        params = ProtocolParams(n_frames=case["nframes"], homeostasis=rule)
-        run = run_pair(
-            Controller(spec),
-            StandInBody(spec),
-            ref["teacher_z_raw"],
-            case["seed"],
-            params,
-            direction=case["tilt_learner"],
-            sync_period=case["learner_sync_period_frames"],
-        )
+        _, _, run = _run_case(reference_dir, manifest, 0, rule)
         out[rule] = run.selfsync.feedback.threshold
     lowered = np.nanmin(out["published"]) < 1.0
     assert lowered, "this case should drive the threshold down (feedback below E/k)"
