@@ -53,6 +53,23 @@ def kept_pairs(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) -> pd
     return pairs[mask]
 
 
+def success(pairs: pd.DataFrame, stage: str) -> tuple[int, int, int]:
+    """(successes, pairs, pairs with a value) of ``stage`` ("sync" or "learn").
+
+    Success: d(x, x_F) > d(x, z_T), i.e. the stage's gait is closer to the
+    teacher's input than to the learner's own free gait (METHOD §7). A pair
+    without a value (the feedback stage did not run) is not a success.
+    """
+
+    def col(name: str) -> pd.Series:
+        if name not in pairs.columns:
+            return pd.Series(np.nan, index=pairs.index, dtype=float)
+        return pd.to_numeric(pairs[name], errors="coerce").astype(float)
+
+    free, target = col(f"d_{stage}_free"), col(f"d_{stage}_target")
+    return int((free > target).sum()), len(pairs), int(free.notna().sum())
+
+
 def _nan_to_none(v: float) -> float | None:
     return None if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)
 
@@ -81,10 +98,8 @@ def sweep_statistics(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT)
     kept = kept_pairs(pairs, threshold)
     n_robots = len(kept_robots(pairs, threshold))
     n_pairs = len(kept)
-    ran = kept["d_learn_free"].notna()
-    n_ran = int(ran.sum())
-    sync_ok = int((kept["d_sync_free"] > kept["d_sync_target"]).sum())
-    learn_ok = int((kept["d_learn_free"] > kept["d_learn_target"]).sum())
+    sync_ok, _, _ = success(kept, "sync")
+    learn_ok, _, n_ran = success(kept, "learn")
     sync_stab = kept["sync_stability"].dropna().to_numpy(dtype=float)
     learned_sel = kept[(kept["mean_feedback"] > 0) & kept["learn_stability"].notna()]
     learn_stab = learned_sel["learn_stability"].to_numpy(dtype=float)

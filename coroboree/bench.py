@@ -5,14 +5,14 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from coroboree.bodies.registry import make_body
-from coroboree.control.controller import Controller
-from coroboree.episode import run_episode
-from coroboree.episode_compiled import replay_physics
-from coroboree.robots import Robot
+from coroboree.robots import Robot, assemble
+from coroboree.sim.compiled import replay_physics
+from coroboree.sim.episode import run_episode
+from coroboree.store import JobSpec, Store
 
 
 def best_of(fn: Callable[[], object], repeats: int) -> float:
@@ -54,12 +54,9 @@ def interleaved(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str,
     return best
 
 
-def bench_body(
-    robot: Robot, frames: int = 4000, repeats: int = 9, bodies: dict | None = None
-) -> BodyBench:
+def bench_body(robot: Robot, body_params: Any, frames: int = 4000, repeats: int = 9) -> BodyBench:
     """(a) physics replaying recorded targets, (b) the compiled closed loop, (c) the Python loop."""
-    body = make_body(robot.morphology, (bodies or {}).get(robot.morphology))
-    ctl = Controller(robot.spec())
+    ctl, body = assemble(robot, body_params)
     run_episode(ctl, body, 50, seed=1)  # compile and warm up
     traj = run_episode(ctl, body, frames, seed=1)
     actions = traj.actions.copy()
@@ -117,26 +114,17 @@ class PairsBench:
         return self.sweep_pairs * (self.seconds / self.pairs) / self.workers
 
 
-def bench_pairs(
-    cfg, store, robots: list[Robot], n_pairs: int, sweep_pairs: int = 930
-) -> PairsBench:
-    """Time ``n_pairs`` pair jobs (three simulated stages each) in this process, free runs excluded."""
-    import dataclasses
+def bench_pairs(store: Store, specs: list[JobSpec], n_frames: int, workers: int) -> PairsBench:
+    """Time the pair jobs ``specs`` (three simulated stages each) in this process.
 
-    from coroboree import api
-    from coroboree.config import RunnerConfig
-    from coroboree.pairs import simulate_pair
+    Their free runs must be done; the first pair is run once more beforehand
+    to compile and build models.
+    """
+    from coroboree.pipeline.pairs import simulate_pair
 
-    seq = dataclasses.replace(cfg, runner=RunnerConfig(backend="sequential", workers=1))
-    ids = ",".join(r.robot_id for r in robots)
-    free = api.record_free(seq, store, ids, progress=False)
-    jobs = api.pair_jobs(seq, store, free, cfg.protocol.gammas[0])[:n_pairs]
-    if not jobs:
-        raise ValueError("no pairs to time")
-    simulate_pair(store, jobs[0].spec, cfg.bodies)  # warm up: compile, build models
+    simulate_pair(specs[0], store)  # warm up: compile, build models
     t = time.perf_counter()
-    for job in jobs:
-        simulate_pair(store, job.spec, cfg.bodies)
+    for spec in specs:
+        simulate_pair(spec, store)
     wall = time.perf_counter() - t
-    frames = len(jobs) * 3 * cfg.protocol.n_frames
-    return PairsBench(len(jobs), frames, wall, sweep_pairs, cfg.runner.workers)
+    return PairsBench(len(specs), len(specs) * 3 * n_frames, wall, 930, workers)

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from coroboree.control.params import seconds_to_frames
 from coroboree.errors import ConfigError
 
 BACKENDS = ("loky", "threading", "sequential", "dask", "ray")
@@ -92,7 +93,7 @@ class ProtocolConfig:
 
     @property
     def n_frames(self) -> int:
-        return int(round(self.seconds / 0.015))
+        return seconds_to_frames(self.seconds)
 
 
 @dataclass(frozen=True)
@@ -195,6 +196,13 @@ class ExperimentConfig:
                 f"bodies.{morph}",
                 "expected a section [bodies.quad] or [bodies.hex]",
             )
+            self.body(morph)  # unknown keys and bad values fail here, before anything runs
+
+    def body(self, morphology: str) -> Any:
+        """The body parameters of ``morphology`` with this config's ``[bodies]`` overrides."""
+        from coroboree.bodies.registry import body_params
+
+        return body_params(morphology, self.bodies.get(morphology))
 
 
 def _type_name(tp: Any) -> str:

@@ -15,7 +15,6 @@ deviation with no input (a good filter is silent at rest).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -148,44 +147,59 @@ class FilterScore:
     failed: bool = False
 
 
-def _make(morphology: str, cpg_body: Sequence[int], filter_genes: Sequence[int] | None, bodies):
-    from coroboree.bodies.registry import make_body
-    from coroboree.control.controller import Controller
-    from coroboree.genome import decode_controller
+@dataclass(frozen=True)
+class EntrainmentTask:
+    """One filter genotype scored for each stimulus ratio (METHOD §5).
 
-    spec = decode_controller(morphology, cpg_body, filter_genes)
-    return spec, Controller(spec), make_body(morphology, (bodies or {}).get(morphology))
+    free_period: the robot's free gait period, frames; seeds: one episode
+    seed per ratio; one generator ``default_rng(jitter_seed)`` draws the
+    jitter of all ratios in turn; σ0 comes from one silent run with
+    ``silent_seed``; direction None: the morphology's forward value (the
+    study's filter runs used 0); body: the body parameters (None: default).
+    """
+
+    morphology: str
+    cpg_body: tuple[int, ...]
+    filter_genes: tuple[int, ...]
+    free_period: float
+    ratios: tuple[float, ...]
+    n_frames: int
+    seeds: tuple[int, ...]
+    jitter_seed: int
+    silent_seed: int
+    jitter: float = 0.0
+    drive: float = 0.5
+    direction: float | None = None
+    ramp_frames: int = 20
+    body: Any = None
 
 
 def _score_one(
     ctl,
     body,
-    free_period: float,
+    task: EntrainmentTask,
     ratio: float,
-    n_frames: int,
     seed: int,
     rng: np.random.Generator,
-    jitter: float,
     sigma0: float,
-    drive: float,
-    direction: float | None,
-    ramp_frames: int,
+    direction: float,
 ) -> FilterScore:
-    from coroboree.episode import SimulationError, run_episode
+    from coroboree.sim.episode import SimulationError, run_episode
 
     spec: ControllerSpec = ctl.spec
     assert spec.filter is not None
-    t_in = ratio * free_period
-    z = stimulus(free_period, ratio, n_frames, rng, jitter, gamma=spec.filter.decay)
+    n_frames = task.n_frames
+    t_in = ratio * task.free_period
+    z = stimulus(task.free_period, ratio, n_frames, rng, task.jitter, gamma=spec.filter.decay)
     try:
         traj = run_episode(
             ctl,
             body,
             n_frames,
             seed=seed,
-            drive=drive,
+            drive=task.drive,
             direction=direction,
-            ramp_frames=ramp_frames,
+            ramp_frames=task.ramp_frames,
             inputs=z,
             label=f"{spec.morphology} filter",
         )
@@ -200,150 +214,60 @@ def _score_one(
     return FilterScore(ratio, t_in, per.period, r, height, sigma0, float(score))
 
 
-def filter_scores(
-    morphology: str,
-    cpg_body: Sequence[int],
-    filter_genes: Sequence[int],
-    free_period: float,
-    ratios: Sequence[float],
-    n_frames: int,
-    seeds: Sequence[int],
-    jitter_seed: int,
-    silent_seed: int,
-    jitter: float = 0.0,
-    drive: float = 0.5,
-    direction: float | None = None,
-    ramp_frames: int = 20,
-    bodies: Mapping[str, Mapping[str, Any]] | None = None,
-) -> list[FilterScore]:
-    """Score a filter for each ratio (episode seed ``seeds[k]`` for ratio k).
+def filter_scores(task: EntrainmentTask) -> list[FilterScore]:
+    """Score the task's filter for each ratio (episode seed ``seeds[k]`` for ratio k)."""
+    from coroboree.robots import assemble, genotype_robot
 
-    free_period: the robot's free gait period, frames. One generator
-    ``default_rng(jitter_seed)`` draws the jitter of all ratios in turn; σ0
-    comes from one silent run with ``silent_seed``. direction None: the
-    morphology's forward value (the study's filter runs used 0).
-    """
-    if len(seeds) != len(ratios):
-        raise ValueError(f"{len(ratios)} ratios need as many seeds, got {len(seeds)}")
-    spec, ctl, body = _make(morphology, cpg_body, filter_genes, bodies)
-    dirn = spec.layout.default_direction if direction is None else float(direction)
-    sigma0 = silent_std(spec, n_frames, silent_seed, drive, dirn)
-    rng = np.random.default_rng(jitter_seed)
+    if len(task.seeds) != len(task.ratios):
+        raise ValueError(f"{len(task.ratios)} ratios need as many seeds, got {len(task.seeds)}")
+    robot = genotype_robot(task.morphology, task.cpg_body, task.filter_genes)
+    ctl, body = assemble(robot, task.body)
+    spec = ctl.spec
+    dirn = spec.layout.default_direction if task.direction is None else float(task.direction)
+    sigma0 = silent_std(spec, task.n_frames, task.silent_seed, task.drive, dirn)
+    rng = np.random.default_rng(task.jitter_seed)
     return [
-        _score_one(
-            ctl,
-            body,
-            free_period,
-            r,
-            n_frames,
-            int(s),
-            rng,
-            jitter,
-            sigma0,
-            drive,
-            dirn,
-            ramp_frames,
-        )
-        for r, s in zip(ratios, seeds, strict=True)
+        _score_one(ctl, body, task, r, int(s), rng, sigma0, dirn)
+        for r, s in zip(task.ratios, task.seeds, strict=True)
     ]
 
 
-def filter_score(
-    morphology: str,
-    cpg_body: Sequence[int],
-    filter_genes: Sequence[int],
-    free_period: float,
-    ratio: float,
-    n_frames: int,
-    seed: int,
-    jitter_seed: int = 0,
-    silent_seed: int | None = None,
-    jitter: float = 0.0,
-    drive: float = 0.5,
-    direction: float | None = None,
-    ramp_frames: int = 20,
-    bodies: Mapping[str, Mapping[str, Any]] | None = None,
-) -> FilterScore:
-    """Score a filter for one ratio (σ0 from a silent run with ``silent_seed``, default ``seed``)."""
-    return filter_scores(
-        morphology,
-        cpg_body,
-        filter_genes,
-        free_period,
-        (ratio,),
-        n_frames,
-        (seed,),
-        jitter_seed,
-        seed if silent_seed is None else silent_seed,
-        jitter,
-        drive,
-        direction,
-        ramp_frames,
-        bodies,
-    )[0]
-
-
-def evaluate_entrainment(
-    morphology: str,
-    cpg_body: Sequence[int],
-    filter_genes: Sequence[int],
-    free_period: float,
-    ratios: Sequence[float],
-    n_frames: int,
-    seeds: Sequence[int],
-    jitter_seed: int,
-    silent_seed: int,
-    jitter: float = 0.0,
-    drive: float = 0.5,
-    direction: float | None = None,
-    ramp_frames: int = 20,
-    bodies: Mapping[str, Mapping[str, Any]] | None = None,
-) -> np.ndarray:
+def evaluate_entrainment(task: EntrainmentTask) -> np.ndarray:
     """The objectives (maximised) of a filter genotype: one score per ratio, (len(ratios),)."""
-    scores = filter_scores(
-        morphology,
-        cpg_body,
-        filter_genes,
-        free_period,
-        ratios,
-        n_frames,
-        seeds,
-        jitter_seed,
-        silent_seed,
-        jitter,
-        drive,
-        direction,
-        ramp_frames,
-        bodies,
-    )
-    return np.array([s.score for s in scores])
+    return np.array([s.score for s in filter_scores(task)])
 
 
-def free_period(
-    morphology: str,
-    cpg_body: Sequence[int],
-    n_frames: int,
-    seed: int,
-    drive: float = 0.5,
-    direction: float | None = None,
-    ramp_frames: int = 20,
-    bodies: Mapping[str, Mapping[str, Any]] | None = None,
-) -> int:
-    """The robot's free gait period in frames (no filter, no input; 0: no periodic gait).
+@dataclass(frozen=True)
+class FreePeriodTask:
+    """One free run of a CPG+body genotype (no filter, no input), for its gait period."""
+
+    morphology: str
+    cpg_body: tuple[int, ...]
+    n_frames: int
+    seed: int
+    drive: float = 0.5
+    direction: float | None = None
+    ramp_frames: int = 20
+    body: Any = None
+
+
+def free_period(task: FreePeriodTask) -> int:
+    """The robot's free gait period in frames (0: no periodic gait).
 
     ``metrics.periodicity`` of the motor signals over ``metrics.analysis_start`` on.
     """
-    from coroboree.episode import run_episode
+    from coroboree.robots import assemble, genotype_robot
+    from coroboree.sim.episode import run_episode
 
-    _, ctl, body = _make(morphology, cpg_body, None, bodies)
+    ctl, body = assemble(genotype_robot(task.morphology, task.cpg_body), task.body)
     traj = run_episode(
         ctl,
         body,
-        n_frames,
-        seed=seed,
-        drive=drive,
-        direction=direction,
-        ramp_frames=ramp_frames,
-        label=f"{morphology} free run",
+        task.n_frames,
+        seed=task.seed,
+        drive=task.drive,
+        direction=task.direction,
+        ramp_frames=task.ramp_frames,
+        label=f"{task.morphology} free run",
     )
-    return metrics.periodicity(traj.motor.T, start=metrics.analysis_start(n_frames)).period
+    return metrics.periodicity(traj.motor.T, start=metrics.analysis_start(task.n_frames)).period

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coroboree.episode import Trajectory
 from coroboree.morphology import get_morphology
+from coroboree.sim.episode import Trajectory
 
 X0 = float(np.sqrt(5.0))  # m, scale of the lateral-motion penalty
 Y0 = 2.5  # m, the stage-2 distance that maximises F2

@@ -1,4 +1,5 @@
-"""Robots: genotypes with an id, found in the store or read from a genotype file."""
+"""Robots: genotypes with an id, found in the store or read from a genotype file, and
+:func:`assemble`, the one place where a robot becomes a controller on a body."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from coroboree.genome import ControllerSpec, GenotypeError, check_genes, decode_
 from coroboree.morphology import MORPHOLOGIES, get_morphology
 from coroboree.store import Store
 
-ROBOT_TABLE_KINDS = ("legacy-robots", "robots")
+ROBOT_TABLE_KINDS = tuple(k.name for k in schemas.ROBOT_KINDS)
 
 
 @dataclass(frozen=True)
@@ -36,6 +37,31 @@ class Robot:
             "cpg_body": list(self.cpg_body),
             "filter": None if self.filter is None else list(self.filter),
         }
+
+
+def assemble(robot: Robot, body_params: Any) -> tuple[Any, Any]:
+    """The robot's controller (numba backend) on a MuJoCo body built from ``body_params``.
+
+    body_params: a QuadrupedParams / HexapodParams (``bodies.registry.body_params``);
+    the model is compiled once per process and parameter set.
+    """
+    from coroboree.bodies.mujoco_body import MujocoBody
+    from coroboree.control.controller import Controller
+
+    return Controller(robot.spec()), MujocoBody(robot.morphology, body_params)
+
+
+def genotype_robot(
+    morphology: str, cpg_body: Any, filt: Any = None, robot_id: str = "genotype"
+) -> Robot:
+    """A robot from bare genes (no checks beyond the decoder's): evolution's candidates."""
+    return Robot(
+        robot_id,
+        morphology,
+        tuple(int(g) for g in cpg_body),
+        None if filt is None else tuple(int(g) for g in filt),
+        "genotype",
+    )
 
 
 def robot_from_genes(
@@ -85,7 +111,7 @@ def robots_in_store(store: Store, kinds: tuple[str, ...] = ROBOT_TABLE_KINDS) ->
     out: dict[str, Robot] = {}
     for kind in kinds:
         for rec in store.iter_records(kind):
-            for row in store.read_table(rec, "robots", schemas.ROBOTS).to_pylist():
+            for row in store.read_table(rec, "robots").to_pylist():
                 r = robot_from_genes(
                     row["robot_id"],
                     row["morphology"],

@@ -1,4 +1,4 @@
-"""Explicit pyarrow schemas of the store's tables, and helpers to build them.
+"""Every table schema of the store, and the registry of job kinds (name → version, tables).
 
 Pair tables from the study's published data and from our own sweeps share one
 schema, so one analysis reads both. Measures follow METHOD §6; the symbols of
@@ -8,6 +8,7 @@ the paper are given beside each column. Missing values are nulls.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
 from typing import Any
 
 import pyarrow as pa
@@ -101,3 +102,175 @@ def table_from_rows(rows: Iterable[Mapping[str, Any]], schema: pa.Schema) -> pa.
         raise ValueError(f"columns not in the schema: {sorted(unknown)}")
     columns = {name: [r.get(name) for r in rows] for name in schema.names}
     return pa.Table.from_pydict(columns, schema=schema)
+
+
+# --- free runs (record-free) ------------------------------------------------------------
+
+FREE_SUMMARY = pa.schema(
+    [
+        pa.field("robot_id", pa.string(), nullable=False),
+        pa.field("morphology", pa.string(), nullable=False),
+        pa.field("seed", pa.int64(), nullable=False),
+        pa.field("mean_input", pa.float64()),  # mean of z_raw low-passed with the robot's own γ
+        pa.field("period_s", pa.float64()),
+        pa.field("fundamental_s", pa.float64()),
+        pa.field("stability", pa.float64()),
+        pa.field("mean_height", pa.float64()),
+        pa.field("forward_m", pa.float64()),
+        pa.field("sideways_m", pa.float64()),
+        pa.field("speed_m_s", pa.float64()),
+        pa.field("steps_per_foot", pa.list_(pa.int32())),
+        pa.field("steps_per_period", pa.list_(pa.float64())),
+        pa.field("dragger", pa.bool_(), nullable=False),
+    ]
+)
+
+FREE_TRACE = pa.schema(
+    [
+        pa.field("frame", pa.int32(), nullable=False),
+        pa.field("z_raw", pa.float64(), nullable=False),  # 50 × feet with a step event
+        pa.field("events", pa.list_(pa.bool_()), nullable=False),  # per foot, body order
+        pa.field("motor_re", pa.list_(pa.float64()), nullable=False),  # relu(A) per limb
+        pa.field("motor_im", pa.list_(pa.float64()), nullable=False),  # relu(B) per limb
+        pa.field("height", pa.float64(), nullable=False),  # normalised
+        pa.field("x", pa.float64(), nullable=False),
+        pa.field("y", pa.float64(), nullable=False),
+        pa.field("heading", pa.float64(), nullable=False),
+    ]
+)
+
+# --- one pair's time series (pair-trace) --------------------------------------------------
+
+PAIR_TRACE = pa.schema(
+    [
+        pa.field("frame", pa.int32(), nullable=False),
+        pa.field("z_teacher", pa.float64(), nullable=False),  # z_T
+        pa.field("x_free", pa.float64(), nullable=False),  # x_F
+        pa.field("x_sync", pa.float64(), nullable=False),  # x_S
+        pa.field("x_learned", pa.float64()),  # x_L (null when feedback did not run)
+        pa.field("z_learned", pa.float64()),  # z_L in the self-sync stage
+        pa.field("weights", pa.list_(pa.float64())),  # w_i during weight learning
+        pa.field("threshold", pa.float64()),  # b(t) in the self-sync stage
+        pa.field("speed_free", pa.float64(), nullable=False),  # m/s
+        pa.field("speed_learned", pa.float64()),
+        pa.field("turning_free", pa.float64(), nullable=False),  # rad/s
+        pa.field("turning_learned", pa.float64()),
+    ]
+)
+
+# --- evolution -----------------------------------------------------------------------------
+
+POPULATION = pa.schema(
+    [
+        pa.field("generation", pa.int32(), nullable=False),
+        pa.field("index", pa.int32(), nullable=False),
+        pa.field("genes", pa.list_(pa.int8()), nullable=False),
+        pa.field("objectives", pa.list_(pa.float64()), nullable=False),  # maximised
+    ]
+)
+LOGBOOK = pa.schema(
+    [
+        pa.field("generation", pa.int32(), nullable=False),
+        pa.field("evaluations", pa.int32(), nullable=False),
+        pa.field("min", pa.list_(pa.float64()), nullable=False),
+        pa.field("median", pa.list_(pa.float64()), nullable=False),
+        pa.field("max", pa.list_(pa.float64()), nullable=False),
+    ]
+)
+FINAL = pa.schema(
+    [
+        pa.field("index", pa.int32(), nullable=False),
+        pa.field("genes", pa.list_(pa.int8()), nullable=False),
+        pa.field("objectives", pa.list_(pa.float64()), nullable=False),  # F1..F4, median of k
+    ]
+)
+SELECTED = pa.schema(
+    [
+        pa.field("robot_id", pa.string(), nullable=False),
+        pa.field("morphology", pa.string(), nullable=False),
+        pa.field("run", pa.int32(), nullable=False),
+        pa.field("objective", pa.int32(), nullable=False),  # the m of Eq. 5 it weights (1..4)
+        pa.field("index", pa.int32(), nullable=False),  # in the final population
+        pa.field("cpg_body", pa.list_(pa.int8()), nullable=False),
+        pa.field("objectives", pa.list_(pa.float64()), nullable=False),
+        pa.field("z", pa.int32(), nullable=False),  # the Eq. 5 weight that separated the argmaxes
+        pa.field("free_period_s", pa.float64(), nullable=False),  # 0: no periodic gait
+    ]
+)
+CHOSEN = pa.schema(
+    [
+        pa.field("filter", pa.list_(pa.int8()), nullable=False),
+        pa.field("scores", pa.list_(pa.float64()), nullable=False),  # one per stimulus ratio
+        pa.field("mean_score", pa.float64(), nullable=False),
+    ]
+)
+
+
+# --- the job kinds ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class JobKind:
+    """A kind of job: its name in the store, its code version and the tables it writes.
+
+    Bump ``version`` when the computation changes, so that old results are
+    not reused (the version is part of every job key of the kind).
+    """
+
+    name: str
+    version: int
+    tables: Mapping[str, pa.Schema]
+    doc: str
+
+
+LEGACY_ROBOTS = JobKind("legacy-robots", 1, {"robots": ROBOTS}, "the study's 36 published robots")
+LEGACY_PAIRS = JobKind("legacy-pairs", 1, {"pairs": PAIRS}, "one published pair sweep (one Γ)")
+EVOLVE = JobKind(
+    "evolve",
+    1,
+    {"population": POPULATION, "logbook": LOGBOOK, "final": FINAL},
+    "one NSGA-III locomotion run (one morphology, one run)",
+)
+REEVALUATE = JobKind("reevaluate", 1, {"final": FINAL}, "a run's final population re-evaluated")
+SELECT = JobKind("select", 1, {"selected": SELECTED}, "Eq. 5's controllers of one run")
+FILTER_EVOLVE = JobKind(
+    "filter-evolve",
+    1,
+    {"population": POPULATION, "logbook": LOGBOOK, "final": FINAL, "chosen": CHOSEN},
+    "filter evolution of one selected robot",
+)
+EVOLVED_ROBOTS = JobKind("robots", 1, {"robots": ROBOTS}, "the evolved robot set of a config")
+RECORD_FREE = JobKind(
+    "record-free", 1, {"summary": FREE_SUMMARY, "trace": FREE_TRACE}, "one robot's free run"
+)
+PAIR = JobKind("pair", 1, {"pair": PAIRS}, "one teacher–learner pair through the protocol")
+PAIR_SWEEP = JobKind("pair-sweep", 1, {"pairs": PAIRS}, "the pair rows of one Γ, gathered")
+PAIR_TRACE_KIND = JobKind("pair-trace", 1, {"trace": PAIR_TRACE}, "the time series of one pair")
+
+KINDS: dict[str, JobKind] = {
+    k.name: k
+    for k in (
+        LEGACY_ROBOTS,
+        LEGACY_PAIRS,
+        EVOLVE,
+        REEVALUATE,
+        SELECT,
+        FILTER_EVOLVE,
+        EVOLVED_ROBOTS,
+        RECORD_FREE,
+        PAIR,
+        PAIR_SWEEP,
+        PAIR_TRACE_KIND,
+    )
+}
+
+#: Kinds whose ``robots`` table lists robots (``--robots`` ids are looked up in them).
+ROBOT_KINDS = (LEGACY_ROBOTS, EVOLVED_ROBOTS)
+#: Kinds whose ``pairs`` table is a whole sweep (what analyze and report read).
+SWEEP_KINDS = (LEGACY_PAIRS, PAIR_SWEEP)
+
+
+def table_schema(kind: str, table: str) -> pa.Schema | None:
+    """The schema of ``table`` of jobs of ``kind``; None for a kind this registry does not know."""
+    k = KINDS.get(kind)
+    return None if k is None else k.tables.get(table)

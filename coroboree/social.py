@@ -17,16 +17,17 @@ The arithmetic follows Appendix A exactly, so that the reference traces in
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from coroboree import metrics
 from coroboree.bodies.base import Body
 from coroboree.control.controller import Controller
-from coroboree.control.params import FRAME_SECONDS, NEURON_DT
-from coroboree.episode import Trajectory, run_episode
+from coroboree.control.lif import LIFFeedback
+from coroboree.control.params import FRAME_SECONDS
+from coroboree.sim.episode import Trajectory, run_episode
 
 HOMEOSTASIS_RULES = ("paper", "published")
 
@@ -115,142 +116,8 @@ def learn_delays(
     return Delays(tuple(lags), tuple(heights), tuple(thresholds))
 
 
-class LIFFeedback:
-    """The delayed-impulse feedback of stages 3 and 4, as an episode callback.
-
-    With ``teacher`` given (weight learning) the filter hears z_T and the
-    weights learn; without it (self-sync) the filter hears z_L, the weights
-    are fixed and the threshold is homeostatic around E = ``teacher_mean``.
-    Records per frame: S (N, m), weights (N, m; NaN before learning), zsub
-    (2N) the feedback at substep resolution, threshold (N; NaN before
-    homeostasis). ``__call__`` is the readable reference; the compiled episode
-    loop runs the same arithmetic on the same arrays (``episode_compiled``).
-    """
-
-    def __init__(
-        self,
-        delays: Delays,
-        weights: np.ndarray,
-        learner_decay: float,
-        params: ProtocolParams,
-        teacher: np.ndarray | None = None,
-        teacher_mean: float | None = None,
-    ) -> None:
-        n = params.n_frames
-        m = len(delays.lags)
-        self.p = params
-        self.m = m
-        self.learning = teacher is not None
-        if not self.learning and teacher_mean is None:
-            raise ValueError("self-sync needs the teacher's mean input")
-        self.teacher = np.asarray(teacher if teacher is not None else np.zeros(n), dtype=np.float64)
-        self.teacher_mean = float(teacher_mean) if teacher_mean is not None else 0.0
-        self.w = np.array(weights, dtype=np.float64)
-        self.state = np.array([0.0, 1.0, 0.0])  # V, b, z_L
-        self.gamma_dt = learner_decay * NEURON_DT
-        self.out = params.impulse * learner_decay * NEURON_DT  # I_out = 50·γ·dt
-        self.leak = 1.0 - params.gamma * FRAME_SECONDS
-        self.coef = params.rate / m
-        self.kernel = np.array(
-            [math.exp(-params.gamma * FRAME_SECONDS * t2) for t2 in range(params.trace_frames)]
-        )
-        self.theta = np.array([max(1, th) for th in delays.thresholds], dtype=np.int64)
-        # Offsets o = τ − j (j ∈ {−1, 0, 1}) so that count_i(t) = Σ_o s_i(t − o).
-        offsets = [sorted(tau - j for tau in lags for j in (-1, 0, 1)) for lags in delays.lags]
-        self.offsets = np.array([o for limb in offsets for o in limb], dtype=np.int64)
-        self.offset_start = np.cumsum([0] + [len(limb) for limb in offsets]).astype(np.int64)
-        self.steps = np.zeros((n, m), dtype=np.bool_)
-        self.S = np.zeros((n, m), dtype=np.int8)
-        self.weights = np.full((n, m), np.nan)
-        self.zsub = np.zeros(2 * n)
-        self.threshold = np.full(n, np.nan)
-
-    @property
-    def b(self) -> float:
-        """The LIF threshold now."""
-        return float(self.state[1])
-
-    def consts(self) -> np.ndarray:
-        """The scalar constants in the order the compiled loop reads them."""
-        p = self.p
-        return np.array(
-            [
-                self.out,
-                self.leak,
-                self.coef,
-                self.gamma_dt,
-                p.w_max,
-                p.feedback_start,
-                p.window,
-                p.k,
-                p.eta,
-                self.teacher_mean,
-                1.0 if p.homeostasis == "published" else 0.0,
-                1.0 if self.learning else 0.0,
-            ]
-        )
-
-    def __call__(self, t: int, events: np.ndarray) -> tuple[float, float]:
-        p = self.p
-        n = p.n_frames
-        st = self.state
-        self.steps[t] = events
-        active = p.feedback_start < t < n - 1
-        if active:
-            for i in range(self.m):
-                count = 0
-                for q in range(self.offset_start[i], self.offset_start[i + 1]):
-                    o = self.offsets[q]
-                    if 0 <= o <= t and self.steps[t - o, i]:
-                        count += 1
-                if count >= self.theta[i]:
-                    self.S[t, i] = 1
-                    st[0] += max(0.0, self.w[i])
-            if st[0] > st[1]:
-                st[2] += self.out
-                st[0] = 0.0
-            else:
-                st[0] *= self.leak
-            for k in (0, 1):
-                self.zsub[2 * t + k] = st[2]
-                st[2] *= 1.0 - self.gamma_dt
-            if not self.learning and t > p.feedback_start + p.window:
-                self._homeostasis(t)
-        if self.learning:
-            zt = self.teacher[t]
-            if active:
-                e = zt - self.zsub[2 * t]
-                for j in range(self.m):
-                    for t2 in range(len(self.kernel)):
-                        if t - t2 >= 0 and self.S[t - t2, j]:
-                            self.w[j] += e * self.coef * self.kernel[t2]
-                    self.w[j] = min(self.w[j], p.w_max)
-                self.weights[t] = self.w
-            return zt, zt * (1.0 - self.gamma_dt)
-        if t > p.feedback_start:
-            return self.zsub[2 * t], self.zsub[2 * t + 1]
-        return 0.0, 0.0
-
-    def _homeostasis(self, t: int) -> None:
-        p = self.p
-        total = 0.0
-        for q in range(t - p.window + 1, t + 1):  # a plain running sum, as the compiled loop does
-            total += self.zsub[2 * q]
-        mean_z = total / p.window
-        e = self.teacher_mean
-        st = self.state
-        if mean_z > p.k * e:
-            st[1] += p.eta * (mean_z - p.k * e)
-        elif mean_z < e / p.k:
-            if p.homeostasis == "published":
-                st[1] += p.eta * (mean_z - e / p.k)
-            else:
-                st[1] += p.eta * (mean_z - e) / p.k
-        self.threshold[t] = st[1]
-
-
 @dataclass(frozen=True)
-class StageResult:
+class StageRun:
     """One stage: its trajectory, and for the feedback stages the LIF record."""
 
     trajectory: Trajectory
@@ -262,12 +129,12 @@ class PairRun:
     """Everything one teacher–learner run produced (stages 3–4 None when delays were not found)."""
 
     z_teacher: np.ndarray
-    free: StageResult
-    sync: StageResult
+    free: StageRun
+    sync: StageRun
     sync_period: int
     delays: Delays | None
-    learning: StageResult | None
-    selfsync: StageResult | None
+    learning: StageRun | None
+    selfsync: StageRun | None
 
 
 def sensors_of(traj: Trajectory) -> np.ndarray:
@@ -283,7 +150,7 @@ def run_pair(
     params: ProtocolParams,
     direction: float | None = None,
     sync_period: int | None = None,
-    free: StageResult | None = None,
+    free: StageRun | None = None,
     label: str = "learner",
 ) -> PairRun:
     """Run the four stages for one learner hearing ``z_raw`` (the teacher's impulses).
@@ -299,8 +166,8 @@ def run_pair(
     z_t = teacher_input(np.asarray(z_raw, dtype=np.float64), decay)
     kw = dict(seed=seed, drive=params.drive, direction=direction, ramp_frames=params.ramp_frames)
     if free is None:
-        free = StageResult(run_episode(learner, body, n, label=f"{label} free", **kw))
-    sync = StageResult(run_episode(learner, body, n, inputs=z_t, label=f"{label} sync", **kw))
+        free = StageRun(run_episode(learner, body, n, label=f"{label} free", **kw))
+    sync = StageRun(run_episode(learner, body, n, inputs=z_t, label=f"{label} sync", **kw))
     if sync_period is None:
         sync_period = metrics.periodicity(sync.trajectory.motor.T, start=n // 2).period
     delays = learn_delays(z_t, sensors_of(sync.trajectory), sync_period, params)
@@ -308,11 +175,100 @@ def run_pair(
         return PairRun(z_t, free, sync, sync_period, None, None, None)
     m = learner.n_limbs
     wl = LIFFeedback(delays, np.zeros(m), decay, params, teacher=z_t)
-    learning = StageResult(
+    learning = StageRun(
         run_episode(learner, body, n, feedback=wl, label=f"{label} weight learning", **kw), wl
     )
     ss = LIFFeedback(delays, wl.w.copy(), decay, params, teacher_mean=float(np.mean(z_t)))
-    selfsync = StageResult(
+    selfsync = StageRun(
         run_episode(learner, body, n, feedback=ss, label=f"{label} self-sync", **kw), ss
     )
     return PairRun(z_t, free, sync, sync_period, delays, learning, selfsync)
+
+
+# --- the measures of one pair (METHOD §6) -------------------------------------------------
+
+
+def learned_signal(traj: Trajectory, decay: float) -> np.ndarray:
+    """A learner's own step train, low-passed like its input: x = LPF(50 × step events)."""
+    return metrics.lowpass(traj.impulses(), metrics.frame_decay(decay))
+
+
+def _stage_measures(prefix: str, traj: Trajectory) -> dict[str, float]:
+    n = traj.n_frames
+    start = metrics.analysis_start(n)
+    per = metrics.periodicity(traj.motor.T, start=start)
+    return {
+        f"{prefix}_height": float(np.mean(traj.height[start:])),
+        f"{prefix}_period": per.period * FRAME_SECONDS,
+        f"{prefix}_stability": per.stability,
+    }
+
+
+def pair_measures(
+    run: PairRun, teacher_period: int, learner_decay: float, d_window: str, gamma: float
+) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """The pair's row (``schemas.PAIRS`` measure columns) and its time series.
+
+    teacher_period: the teacher's free period in frames (the d-window's lag
+    range); d_window: a key of ``metrics.D_WINDOWS``.
+    """
+    window = metrics.D_WINDOWS[d_window]
+    t_t = max(1, teacher_period)
+    z_t = run.z_teacher
+    free, sync = run.free.trajectory, run.sync.trajectory
+    x_f = learned_signal(free, learner_decay)
+    x_s = learned_signal(sync, learner_decay)
+    n = free.n_frames
+    start = metrics.analysis_start(n)
+    row: dict[str, Any] = {
+        "gamma": gamma,
+        "mean_input": float(np.mean(z_t)),
+        **_stage_measures("free", free),
+        **_stage_measures("sync", sync),
+        "d_free_target": metrics.d_metric(x_f, z_t, t_t, window),
+        "d_sync_target": metrics.d_metric(x_s, z_t, t_t, window),
+        "d_sync_free": metrics.d_metric(x_s, x_f, t_t, window),
+        "free_speed": float(np.mean(free.speed()[start:])),
+        "free_turning": float(np.mean(free.turning()[start:])),
+        "status": "no_delays",
+    }
+    traces: dict[str, np.ndarray] = {
+        "z_teacher": z_t,
+        "x_free": x_f,
+        "x_sync": x_s,
+        "speed_free": free.speed(),
+        "turning_free": free.turning(),
+    }
+    if run.delays is not None:
+        learned = run.selfsync.trajectory
+        fb = run.selfsync.feedback
+        x_l = learned_signal(learned, learner_decay)
+        z_l = fb.zsub[0::2]
+        row.update(
+            {
+                "status": "learned",
+                **_stage_measures("learn", learned),
+                "mean_feedback": float(np.mean(z_l)),
+                "d_learn_target": metrics.d_metric(x_l, z_t, t_t, window),
+                "d_learn_free": metrics.d_metric(x_l, x_f, t_t, window),
+                "d_learn_sync": metrics.d_metric(x_l, x_s, t_t, window),
+                "d_feedback_target": metrics.d_metric(z_l, z_t, t_t, window),
+                "learn_speed": float(np.mean(learned.speed()[start:])),
+                "learn_turning": float(np.mean(learned.turning()[start:])),
+                "final_threshold": fb.b,
+                "delays_s": [[lag * FRAME_SECONDS for lag in lags] for lags in run.delays.lags],
+                "thresholds": list(run.delays.thresholds),
+                "weights": run.learning.feedback.w.tolist(),
+            }
+        )
+        traces.update(
+            {
+                "x_learned": x_l,
+                "z_learned": z_l,
+                "weights": run.learning.feedback.weights,
+                "threshold": fb.threshold,
+                "speed_learned": learned.speed(),
+                "turning_learned": learned.turning(),
+            }
+        )
+    return row, traces

@@ -33,6 +33,9 @@ from typing import Any
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from coroboree.schemas import JobKind, table_schema
+from coroboree.seeds import key_seed
+
 SCHEMA_VERSION = 1
 DEFAULT_STORE = "store"
 STORE_ENV = "CORO_STORE"
@@ -87,8 +90,14 @@ class JobSpec:
 
     def seed(self, salt: str = "") -> int:
         """A 63-bit seed derived from the key (and an optional salt)."""
-        digest = hashlib.sha256(f"{self.key}:{salt}".encode()).digest()
-        return int.from_bytes(digest[:8], "big") >> 1
+        return key_seed(self.key, salt)
+
+
+def job_spec(
+    kind: JobKind, params: Mapping[str, Any], inputs: Mapping[str, str] | None = None
+) -> JobSpec:
+    """The spec of a job of a registered kind (its name and code version from the registry)."""
+    return JobSpec(kind.name, params, dict(inputs or {}), version=kind.version)
 
 
 def resolve_root(store: str | os.PathLike[str] | None) -> Path:
@@ -196,7 +205,11 @@ class Store:
             self._verified_path(rec, name)
 
     def read_table(self, rec: JobRecord, name: str, schema: pa.Schema | None = None) -> pa.Table:
-        """Read table ``name`` of a done job, verified against its checksum and schema."""
+        """Read table ``name`` of a done job, verified against its checksum and schema.
+
+        ``schema`` defaults to the registered schema of the job's kind and table.
+        """
+        schema = schema if schema is not None else table_schema(rec.kind, name)
         path = self._verified_path(rec, name)
         try:
             table = pq.read_table(path)
@@ -336,6 +349,13 @@ class Store:
                 names |= {p.name for p in base.iterdir() if p.is_dir()}
         return sorted(names)
 
+    def failure_message(self, spec: JobSpec) -> str:
+        """The first line of the recorded error of a failed job ('' if none is recorded)."""
+        for rec in self.failures(spec.kind):
+            if rec.get("key") == spec.key:
+                return str(rec.get("error", "")).splitlines()[0]
+        return ""
+
     def failures(self, kind: str) -> list[dict[str, Any]]:
         base = self.root / "failed" / kind
         if not base.is_dir():
@@ -346,4 +366,62 @@ class Store:
                 out.append(json.loads(p.read_text()))
             except (OSError, ValueError):
                 continue
+        return out
+
+    # Summaries -----------------------------------------------------------
+    def summary(self) -> list[dict[str, Any]]:
+        """Per job kind: how many job folders are done, corrupt, and how many jobs failed."""
+        rows = []
+        for kind in self.kinds():
+            done = corrupt = 0
+            base = self.root / "jobs" / kind
+            for job in sorted(base.glob("*/*")) if base.is_dir() else []:
+                if self._usable(kind, job.name) is None:
+                    corrupt += 1
+                else:
+                    done += 1
+            rows.append(
+                {"kind": kind, "done": done, "corrupt": corrupt, "failed": len(self.failures(kind))}
+            )
+        return rows
+
+    def explain(self, prefix: str) -> list[dict[str, Any]]:
+        """Everything the store knows about the jobs whose key starts with ``prefix``.
+
+        One entry per job folder (kind, key, path, ingredients, status and, for a
+        done job, its tables and info) and per recorded failure.
+        """
+        out = []
+        for path in self.find_key(prefix):
+            kind = path.parent.parent.name
+            entry: dict[str, Any] = {"kind": kind, "key": path.name, "path": str(path)}
+            try:
+                entry["ingredients"] = json.loads((path / "key.json").read_text())
+            except (OSError, ValueError) as exc:
+                entry["ingredients"] = f"unreadable key.json: {exc}"
+            status = "done"
+            try:
+                rec = self.record(kind, path.name)
+                if rec is None:
+                    status = "corrupt (no done-record)"
+                else:
+                    self.verify(rec)
+                    entry["tables"] = rec.done["tables"]
+                    entry["info"] = rec.done.get("info", {})
+            except StoreError as exc:
+                status = f"corrupt ({exc})"
+            entry["status"] = status
+            out.append(entry)
+        for kind in self.kinds():
+            for rec in self.failures(kind):
+                if str(rec.get("key", "")).startswith(prefix):
+                    out.append(
+                        {
+                            "kind": kind,
+                            "key": rec["key"],
+                            "status": "failed",
+                            "error": rec.get("error", ""),
+                            "ingredients": rec.get("ingredients"),
+                        }
+                    )
         return out

@@ -10,7 +10,7 @@ A body takes joint targets in the controller's body order, advances one
     CONTACTS: CONTACTS + m   foot contact per limb (1.0 / 0.0), body order
 
 Step events (swing-to-stance transitions) are derived from the contacts by
-:class:`coroboree.episode.StepDetector` with the body's ``debounce_frames``.
+:class:`coroboree.sim.episode.StepDetector` with the body's ``debounce_frames``.
 """
 
 from __future__ import annotations

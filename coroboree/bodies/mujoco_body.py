@@ -43,17 +43,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import mujoco
 import numpy as np
 
+from coroboree.bodies import kernels
 from coroboree.bodies.hexapod import LEGS as HEX_LEGS
 from coroboree.bodies.hexapod import HexapodParams, build_hexapod
 from coroboree.bodies.quadruped import LEGS as QUAD_LEGS
 from coroboree.bodies.quadruped import QuadrupedParams, build_quadruped
-
-FRAME_SECONDS = 0.015
+from coroboree.control.params import FRAME_SECONDS
 
 #: Seconds of physics with all targets at 0 used to find the standing height.
 SETTLE_SECONDS = 2.0
@@ -68,6 +68,27 @@ _BAD_STATE_WARNINGS = (
     int(mujoco.mjtWarning.mjWARN_BADQVEL),
     int(mujoco.mjtWarning.mjWARN_BADQACC),
 )
+
+
+class MujocoArrays(NamedTuple):
+    """What the compiled episode loop reads and writes of one body (views into its MjData).
+
+    model_ptr, data_ptr: the C addresses of ``mjModel`` and ``mjData`` for
+    ``mj_step``; qpos, qvel, sensordata, ctrl: MjData's arrays; qpos_adr: the
+    free joint's qpos address; touch_adr: touch-sensor addresses, body order;
+    initial_qpos: qpos after ``reset``; n_substeps: physics steps per frame.
+    """
+
+    model_ptr: int
+    data_ptr: int
+    n_substeps: int
+    qpos: np.ndarray
+    qvel: np.ndarray
+    sensordata: np.ndarray
+    ctrl: np.ndarray
+    qpos_adr: int
+    touch_adr: np.ndarray
+    initial_qpos: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -136,8 +157,6 @@ class MujocoBody:
             and 1.1–1.2 (hexapod) of it.
     """
 
-    FRAME_SECONDS = FRAME_SECONDS
-
     #: A step event is a contact onset after at least this many frames without
     #: contact (``episode.StepDetector``). Measured on the 36 published robots:
     #: counting every 0→1 transition gives 14–17 % more onsets than requiring
@@ -181,7 +200,6 @@ class MujocoBody:
             ],
             dtype=np.int64,
         )
-        self._touch = [int(a) for a in self.touch_adr]
         self.joint_qpos_adr = np.array(
             [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in act_names]
         )
@@ -211,20 +229,24 @@ class MujocoBody:
 
     def read(self, obs: np.ndarray) -> None:
         """Fill ``obs`` (length ``obs_size``) with the observation; see the module docstring."""
-        w, x, y, z = self._quat
-        pos = self._pos
-        # Rotation-matrix entries of the unit quaternion (w, x, y, z).
-        fwd_x = 1.0 - 2.0 * (y * y + z * z)
-        fwd_y = 2.0 * (x * y + w * z)
-        obs[0] = 2.0 * (y * z + w * x)  # left axis, z component
-        obs[1] = 2.0 * (x * z - w * y)  # forward axis, z component
-        obs[2] = pos[2]
-        obs[3] = math.atan2(fwd_y, fwd_x)
-        obs[4] = pos[0]
-        obs[5] = pos[1]
-        sd = self.data.sensordata
-        for i, adr in enumerate(self._touch):
-            obs[6 + i] = 1.0 if sd[adr] > 0.0 else 0.0
+        kernels.observe(self.data.qpos, self.qpos_adr, self.data.sensordata, self.touch_adr, obs)
+
+    def arrays(self) -> MujocoArrays:
+        """This body's arrays and C pointers for the compiled loop (the one place that reads
+        the bindings' private ``_address``)."""
+        d = self.data
+        return MujocoArrays(
+            self.model._address,
+            d._address,
+            self.n_substeps,
+            d.qpos,
+            d.qvel,
+            d.sensordata,
+            d.ctrl,
+            self.qpos_adr,
+            self.touch_adr,
+            self.initial_qpos,
+        )
 
     def unstable(self) -> bool:
         """True if the state is not finite, MuJoCo reset a blown-up state, or the torso is under the floor."""
@@ -255,7 +277,3 @@ class MujocoBody:
         steps = round(SETTLE_SECONDS / self.params.timestep)
         mujoco.mj_step(self.model, self.data, nstep=steps)
         return float(self._pos[2])
-
-
-#: Length of the largest observation vector (hexapod); per body use ``body.obs_size``.
-OBS_SIZE = 6 + 6

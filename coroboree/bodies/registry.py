@@ -1,4 +1,4 @@
-"""Body parameters from a config's ``[bodies.quad]`` / ``[bodies.hex]`` overrides, and body construction."""
+"""Body parameters from a config's ``[bodies.quad]`` / ``[bodies.hex]`` overrides, and back to JSON."""
 
 from __future__ import annotations
 
@@ -56,10 +56,3 @@ def params_dict(params: Any) -> dict[str, Any]:
     return {
         k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(params).items()
     }
-
-
-def make_body(morphology: str, overrides: Mapping[str, Any] | None = None):
-    """A MuJoCo body (the model is compiled once per process and parameter set)."""
-    from coroboree.bodies.mujoco_body import MujocoBody
-
-    return MujocoBody(morphology, body_params(morphology, overrides))

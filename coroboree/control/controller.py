@@ -8,6 +8,8 @@ readable reference, ``"numba"`` (the default) the compiled kernels.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from coroboree.control import reference
@@ -40,6 +42,22 @@ def initial_state(n_limbs: int, n_filter: int, seed: int) -> tuple[np.ndarray, .
     return x, np.zeros((n_limbs, 3)), fx, np.zeros(n_filter)
 
 
+class ControllerState(NamedTuple):
+    """The arrays one episode's frames update, in the order the compiled kernel takes them:
+    x, y (m, 3) CPG states; fx, fy (n,) filter states; scratch (m, 15) and fscratch (2, n)
+    work space; relu_rec (2, m, 3) and fout_rec (2, m) per-substep records; actions (3m,)."""
+
+    x: np.ndarray
+    y: np.ndarray
+    fx: np.ndarray
+    fy: np.ndarray
+    scratch: np.ndarray
+    fscratch: np.ndarray
+    relu_rec: np.ndarray
+    fout_rec: np.ndarray
+    actions: np.ndarray
+
+
 class Controller:
     """The CPG + filter controller of one robot.
 
@@ -59,8 +77,8 @@ class Controller:
         self.actions = np.zeros(3 * m)
         self.relu_rec = np.zeros((SUBSTEPS, m, 3))
         self.fout_rec = np.zeros((SUBSTEPS, m))
-        self._scratch = np.zeros((m, 15))
-        self._fscratch = np.zeros((2, self.n_filter))
+        self.scratch = np.zeros((m, 15))
+        self.fscratch = np.zeros((2, self.n_filter))
         self.x, self.y, self.fx, self.fy = initial_state(m, self.n_filter, 0)
         if backend == "numba":
             from coroboree.control import fast
@@ -131,8 +149,8 @@ class Controller:
                 direction,
                 ramp,
                 self.actions,
-                self._scratch,
-                self._fscratch,
+                self.scratch,
+                self.fscratch,
                 record,
                 self.relu_rec,
                 self.fout_rec,
@@ -156,6 +174,20 @@ class Controller:
                 self.fout_rec if record else None,
             )
         return self.actions
+
+    def state(self) -> ControllerState:
+        """The current state arrays (replaced by ``reset``: ask again after it)."""
+        return ControllerState(
+            self.x,
+            self.y,
+            self.fx,
+            self.fy,
+            self.scratch,
+            self.fscratch,
+            self.relu_rec,
+            self.fout_rec,
+            self.actions,
+        )
 
     def motor_signal(self) -> np.ndarray:
         """Per-limb complex motor signal relu(A) + i·relu(B) of the current state, (m,)."""

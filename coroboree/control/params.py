@@ -20,6 +20,11 @@ BURN_IN_SUBSTEPS = 1000
 RAMP_FRAMES = 50  # joint amplitude ramp in the learning protocol (20 in evolution)
 
 
+def seconds_to_frames(seconds: float) -> int:
+    """The number of whole control frames closest to ``seconds``."""
+    return int(round(seconds / FRAME_SECONDS))
+
+
 @dataclass(frozen=True, eq=False)
 class ControllerArrays:
     """Arrays of one controller; m limbs, n filter neurons.

@@ -1,4 +1,4 @@
-"""record-free: each robot's 60 s free run, its teacher signal and its summary (METHOD §6).
+"""record-free jobs: each robot's 60 s free run, its teacher signal and its summary (METHOD §6).
 
 The free run uses the robot's own seed, derived from this job's key; the
 learning protocol restarts the learner from the same seed in every stage, so
@@ -14,55 +14,19 @@ import numpy as np
 import pyarrow as pa
 
 from coroboree import schemas
-from coroboree.bodies.registry import body_params, make_body, params_dict
-from coroboree.control.controller import Controller
-from coroboree.control.params import BURN_IN_SUBSTEPS, FRAME_SECONDS
-from coroboree.episode import Trajectory, run_episode
-from coroboree.robots import Robot
-from coroboree.simulate import summarise
-from coroboree.store import JobRecord, JobSpec, Store
+from coroboree.bodies.registry import body_params, params_dict
+from coroboree.control.params import BURN_IN_SUBSTEPS, FRAME_SECONDS, seconds_to_frames
+from coroboree.gaits import summarise
+from coroboree.robots import Robot, assemble, robot_from_genes
+from coroboree.sim.episode import Trajectory, run_episode
+from coroboree.store import JobRecord, JobSpec, Store, job_spec
 
-KIND = "record-free"
-VERSION = 1
 DRAGGER_INPUT = 0.5
-
-FREE_SUMMARY = pa.schema(
-    [
-        pa.field("robot_id", pa.string(), nullable=False),
-        pa.field("morphology", pa.string(), nullable=False),
-        pa.field("seed", pa.int64(), nullable=False),
-        pa.field("mean_input", pa.float64()),  # mean of z_raw low-passed with the robot's own γ
-        pa.field("period_s", pa.float64()),
-        pa.field("fundamental_s", pa.float64()),
-        pa.field("stability", pa.float64()),
-        pa.field("mean_height", pa.float64()),
-        pa.field("forward_m", pa.float64()),
-        pa.field("sideways_m", pa.float64()),
-        pa.field("speed_m_s", pa.float64()),
-        pa.field("steps_per_foot", pa.list_(pa.int32())),
-        pa.field("steps_per_period", pa.list_(pa.float64())),
-        pa.field("dragger", pa.bool_(), nullable=False),
-    ]
-)
-
-TRACE = pa.schema(
-    [
-        pa.field("frame", pa.int32(), nullable=False),
-        pa.field("z_raw", pa.float64(), nullable=False),  # 50 × feet with a step event
-        pa.field("events", pa.list_(pa.bool_()), nullable=False),  # per foot, body order
-        pa.field("motor_re", pa.list_(pa.float64()), nullable=False),  # relu(A) per limb
-        pa.field("motor_im", pa.list_(pa.float64()), nullable=False),  # relu(B) per limb
-        pa.field("height", pa.float64(), nullable=False),  # normalised
-        pa.field("x", pa.float64(), nullable=False),
-        pa.field("y", pa.float64(), nullable=False),
-        pa.field("heading", pa.float64(), nullable=False),
-    ]
-)
 
 
 @dataclass(frozen=True)
 class FreeRunSettings:
-    """How free runs are made: seconds, drive, ramp; bodies are the config's overrides."""
+    """How free runs are made: seconds, drive, ramp (frames)."""
 
     seconds: float = 60.0
     drive: float = 0.5
@@ -70,53 +34,58 @@ class FreeRunSettings:
 
     @property
     def n_frames(self) -> int:
-        return int(round(self.seconds / FRAME_SECONDS))
+        return seconds_to_frames(self.seconds)
 
 
-def free_spec(robot: Robot, settings: FreeRunSettings, bodies: dict[str, Any] | None) -> JobSpec:
-    """The record-free job of one robot."""
+def free_spec(robot: Robot, settings: FreeRunSettings, body: Any) -> JobSpec:
+    """The record-free job of one robot on the body ``body`` (QuadrupedParams / HexapodParams)."""
     params = {
         "robot_id": robot.robot_id,
         "robot": robot.key_params(),
-        "body": params_dict(body_params(robot.morphology, (bodies or {}).get(robot.morphology))),
+        "body": params_dict(body),
         "n_frames": settings.n_frames,
         "drive": settings.drive,
         "direction": robot.spec().layout.default_direction,
         "ramp_frames": settings.ramp_frames,
         "burn_in": BURN_IN_SUBSTEPS,
     }
-    return JobSpec(KIND, params, version=VERSION)
+    return job_spec(schemas.RECORD_FREE, params)
 
 
-def _run(
-    spec_params: dict[str, Any], seed: int, bodies: dict[str, Any] | None
-) -> tuple[Robot, Trajectory]:
-    from coroboree.robots import robot_from_genes
-
-    rp = spec_params["robot"]
-    robot = robot_from_genes(
-        spec_params["robot_id"], rp["morphology"], rp["cpg_body"], rp["filter"], "job"
+def job_robot(params: dict[str, Any]) -> Robot:
+    """The robot a record-free job ran (from its parameters)."""
+    rp = params["robot"]
+    return robot_from_genes(
+        params["robot_id"], rp["morphology"], rp["cpg_body"], rp["filter"], "job"
     )
-    body = make_body(robot.morphology, (bodies or {}).get(robot.morphology))
-    ctl = Controller(robot.spec())
+
+
+def job_body(params: dict[str, Any]) -> Any:
+    """The body parameters a record-free job ran on (from its parameters)."""
+    return body_params(params["robot"]["morphology"], params["body"])
+
+
+def _run(params: dict[str, Any], seed: int) -> tuple[Robot, Trajectory]:
+    robot = job_robot(params)
+    ctl, body = assemble(robot, job_body(params))
     traj = run_episode(
         ctl,
         body,
-        spec_params["n_frames"],
+        params["n_frames"],
         seed=seed,
-        drive=spec_params["drive"],
-        direction=spec_params["direction"],
-        ramp_frames=spec_params["ramp_frames"],
-        burn_in=spec_params["burn_in"],
+        drive=params["drive"],
+        direction=params["direction"],
+        ramp_frames=params["ramp_frames"],
+        burn_in=params["burn_in"],
         label=robot.robot_id,
     )
     return robot, traj
 
 
-def compute_free(spec: JobSpec, bodies: dict[str, Any] | None) -> dict[str, pa.Table]:
+def compute_free(spec: JobSpec, store: Store | None = None) -> dict[str, pa.Table]:
     """Run the free episode of a record-free job; tables ``summary`` and ``trace``."""
     seed = spec.seed("cpg")
-    robot, traj = _run(dict(spec.params), seed, bodies)
+    robot, traj = _run(dict(spec.params), seed)
     spec_c = robot.spec()
     decay = spec_c.filter.decay if spec_c.filter is not None else 0.0
     s = summarise(robot, traj, decay)
@@ -127,11 +96,12 @@ def compute_free(spec: JobSpec, bodies: dict[str, Any] | None) -> dict[str, pa.T
         "dragger": s.mean_input <= DRAGGER_INPUT,
     }
     row.pop("seconds")
-    summary = schemas.table_from_rows([row], FREE_SUMMARY)
-    return {"summary": summary, "trace": trace_table(traj)}
+    summary = schemas.table_from_rows([row], schemas.FREE_SUMMARY)
+    return {"summary": summary, "trace": free_trace_table(traj)}
 
 
-def trace_table(traj: Trajectory) -> pa.Table:
+def free_trace_table(traj: Trajectory) -> pa.Table:
+    """A free run's trace: z_raw, step events, motor signals, height and pose per frame."""
     n = traj.n_frames
     return pa.Table.from_pydict(
         {
@@ -145,7 +115,7 @@ def trace_table(traj: Trajectory) -> pa.Table:
             "y": traj.y,
             "heading": traj.heading,
         },
-        schema=TRACE,
+        schema=schemas.FREE_TRACE,
     )
 
 
@@ -188,8 +158,8 @@ class FreeRun:
 
 def load_free(store: Store, rec: JobRecord) -> FreeRun:
     """Read a record-free job's summary and trace (checksums verified)."""
-    summary = store.read_table(rec, "summary", FREE_SUMMARY).to_pylist()[0]
-    trace = store.read_table(rec, "trace", TRACE)
+    summary = store.read_table(rec, "summary").to_pylist()[0]
+    trace = store.read_table(rec, "trace")
     motor = np.array(trace["motor_re"].to_pylist()) + 1j * np.array(trace["motor_im"].to_pylist())
     return FreeRun(
         summary=summary,
@@ -201,3 +171,44 @@ def load_free(store: Store, rec: JobRecord) -> FreeRun:
         y=trace["y"].to_numpy(),
         heading=trace["heading"].to_numpy(),
     )
+
+
+@dataclass(frozen=True)
+class FreeRuns:
+    """The free runs of a robot set: the robots, their record-free job keys, and the summaries
+    of those that are done (by robot id)."""
+
+    robots: tuple[Robot, ...]
+    keys: dict[str, str]
+    summaries: dict[str, dict[str, Any]]
+
+    @property
+    def complete(self) -> bool:
+        return all(r.robot_id in self.summaries for r in self.robots)
+
+    @property
+    def kept(self) -> list[Robot]:
+        """The robots that step (mean input > 0.5), in robot-set order."""
+        return [
+            r
+            for r in self.robots
+            if r.robot_id in self.summaries and not self.summaries[r.robot_id]["dragger"]
+        ]
+
+    @property
+    def draggers(self) -> list[Robot]:
+        return [
+            r
+            for r in self.robots
+            if r.robot_id in self.summaries and self.summaries[r.robot_id]["dragger"]
+        ]
+
+
+def free_runs(store: Store, robots: list[Robot], specs: dict[str, JobSpec]) -> FreeRuns:
+    """The free runs of ``robots`` (specs by robot id) as far as the store holds them."""
+    summaries = {}
+    for r in robots:
+        rec = store.record(specs[r.robot_id].kind, specs[r.robot_id].key)
+        if rec is not None:
+            summaries[r.robot_id] = load_free(store, rec).summary
+    return FreeRuns(tuple(robots), {k: s.key for k, s in specs.items()}, summaries)

@@ -1,11 +1,16 @@
-"""Running content-addressed jobs: skip what is done, run the rest in parallel, record failures.
+"""Running content-addressed jobs: skip what is done, run the rest, record failures.
 
 A :class:`Job` pairs a :class:`~coroboree.store.JobSpec` with a top-level
-function that computes its tables. :func:`run_jobs` checks every job's status
-in the store, runs the missing ones on joblib workers — each worker writes its
-own result into the store, so durability never depends on results streaming
-back — and shows a progress bar that counts done / total, including jobs that
-were done before.
+function ``compute(spec, store) -> {table: pyarrow.Table}``. :func:`run_jobs`
+checks every job's status in the store and runs the missing ones — on joblib
+workers (each worker writes its own result into the store, so durability
+never depends on results streaming back) or, with ``here=True``, one after
+the other in this process (evolution jobs, whose evaluations are the parallel
+part). Progress goes to an injected :class:`Progress`.
+
+:func:`ordered_runner` is the other half: a ``runner(fn, tasks)`` that maps
+task dataclasses over the same workers, in order, for the evaluations inside
+one job.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import pyarrow as pa
 
@@ -24,16 +29,56 @@ from coroboree.config import RunnerConfig
 from coroboree.errors import CoroError
 from coroboree.store import JobSpec, Store
 
-Compute = Callable[..., dict[str, pa.Table]]
+Compute = Callable[[JobSpec, Store], dict[str, pa.Table]]
+
+
+class Progress(Protocol):
+    """Where running work reports itself (the CLI draws tqdm bars; the default says nothing)."""
+
+    def begin(self, desc: str, total: int, done: int) -> None:
+        """A batch of ``total`` jobs starts, ``done`` of them already done."""
+
+    def advance(self, desc: str, failed: int) -> None:
+        """One more job of the batch finished; ``failed`` so far."""
+
+    def end(self, desc: str) -> None:
+        """The batch is over."""
+
+    def evaluations(self, label: str, done: int, total: int, best: tuple[float, ...]) -> None:
+        """Inside an evolution job: evaluations done of total, best value per objective."""
+
+    def note(self, line: str) -> None:
+        """A line about what a stage did."""
+
+
+class Silent:
+    """A :class:`Progress` that reports nothing."""
+
+    def begin(self, desc: str, total: int, done: int) -> None:
+        pass
+
+    def advance(self, desc: str, failed: int) -> None:
+        pass
+
+    def end(self, desc: str) -> None:
+        pass
+
+    def evaluations(self, label: str, done: int, total: int, best: tuple[float, ...]) -> None:
+        pass
+
+    def note(self, line: str) -> None:
+        pass
+
+
+SILENT = Silent()
 
 
 @dataclass(frozen=True)
 class Job:
-    """One job: what it is (spec), how to compute it (fn, args), what to call it (label)."""
+    """One job: what it is (spec), how to compute it (``compute(spec, store)``), what to call it."""
 
     spec: JobSpec
-    fn: Compute
-    args: tuple[Any, ...] = ()
+    compute: Compute
     label: str = ""
     info: dict[str, Any] = field(default_factory=dict)
 
@@ -48,6 +93,7 @@ class RunReport:
     failed: tuple[tuple[str, str, str], ...]  # (label, key, error)
     skipped_failed: tuple[tuple[str, str, str], ...]  # failed before, not retried
     corrupt: tuple[str, ...] = ()  # folders that failed their checks and were redone
+    desc: str = ""  # what ran (the stage)
 
     @property
     def ok(self) -> bool:
@@ -58,8 +104,9 @@ def execute(store_root: str, job: Job) -> tuple[str, str, str]:
     """Compute one job and write it into the store (runs on a worker). Returns (key, status, error)."""
     store = Store(store_root)
     try:
-        tables = job.fn(*job.args)
+        tables = job.compute(job.spec, store)
         store.write_job(job.spec, tables, info={"label": job.label, **job.info})
+        store.clear_checkpoints(job.spec.kind, job.spec.key)
         return job.spec.key, "done", ""
     except Exception as exc:  # a failing job must not stop the others
         message = f"{type(exc).__name__}: {exc}"
@@ -86,14 +133,18 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
             yield joblib.Parallel(return_as="generator_unordered", batch_size=1)
         return
     if runner.backend == "ray":
-        try:
-            from ray.util.joblib import register_ray
-        except ImportError:
-            raise CoroError("the ray backend needs ray (pip install 'ray')") from None
-        register_ray()
+        _register_ray()
     yield joblib.Parallel(
         n_jobs=workers, backend=runner.backend, return_as="generator_unordered", batch_size=1
     )
+
+
+def _register_ray() -> None:
+    try:
+        from ray.util.joblib import register_ray
+    except ImportError:
+        raise CoroError("the ray backend needs ray (pip install 'ray')") from None
+    register_ray()
 
 
 @contextmanager
@@ -131,11 +182,13 @@ def run_jobs(
     runner: RunnerConfig,
     desc: str,
     retry_failed: bool = True,
-    progress: bool = True,
+    progress: Progress = SILENT,
+    here: bool = False,
 ) -> RunReport:
-    """Run every job of ``jobs`` that is not done; see the module docstring."""
-    from tqdm import tqdm
+    """Run every job of ``jobs`` that is not done; see the module docstring.
 
+    here: run the jobs one by one in this process instead of on workers.
+    """
     unique: dict[str, Job] = {}
     for job in jobs:
         unique.setdefault(job.spec.key, job)
@@ -151,46 +204,39 @@ def run_jobs(
             corrupt.append(str(store.job_dir(job.spec.kind, job.spec.key)))
             todo.append(job)
         elif status == "failed" and not retry_failed:
-            err = _failure_message(store, job.spec)
-            skipped.append((job.label, job.spec.key, err))
+            skipped.append((job.label, job.spec.key, store.failure_message(job.spec)))
         else:
             todo.append(job)
     failed: list[tuple[str, str, str]] = []
     labels = {job.spec.key: job.label for job in todo}
-    bar = tqdm(
-        total=len(unique),
-        initial=done,
-        desc=desc,
-        unit="job",
-        disable=None if progress else True,  # None: a bar only on a terminal
-        dynamic_ncols=True,
-    )
+    progress.begin(desc, len(unique), done)
     try:
         if todo:
             root = str(Path(store.root).resolve())
             store.root.mkdir(parents=True, exist_ok=True)
-            with _single_threaded_numerics(), parallel(runner, len(todo)) as par:
-                for key, status, err in par(_delayed(root, job) for job in todo):
+            if here:
+                results: Any = (execute(root, job) for job in todo)
+                for key, status, err in results:
                     if status == "failed":
                         failed.append((labels[key], key, err))
-                        bar.set_postfix_str(f"{len(failed)} failed")
-                    bar.update(1)
+                    progress.advance(desc, len(failed))
+            else:
+                with _single_threaded_numerics(), parallel(runner, len(todo)) as par:
+                    for key, status, err in par(_delayed(root, job) for job in todo):
+                        if status == "failed":
+                            failed.append((labels[key], key, err))
+                        progress.advance(desc, len(failed))
     finally:
-        bar.close()
-    return RunReport(len(unique), done, len(todo), tuple(failed), tuple(skipped), tuple(corrupt))
+        progress.end(desc)
+    return RunReport(
+        len(unique), done, len(todo), tuple(failed), tuple(skipped), tuple(corrupt), desc
+    )
 
 
 def _delayed(root: str, job: Job):
     import joblib
 
     return joblib.delayed(execute)(root, job)
-
-
-def _failure_message(store: Store, spec: JobSpec) -> str:
-    for rec in store.failures(spec.kind):
-        if rec.get("key") == spec.key:
-            return str(rec.get("error", "")).splitlines()[0]
-    return ""
 
 
 class _single_threaded_numerics:
@@ -215,8 +261,8 @@ class _single_threaded_numerics:
 @contextmanager
 def ordered_runner(
     runner: RunnerConfig,
-) -> Iterator[Callable[[Callable[..., Any], Sequence[tuple[Any, ...]]], list[Any]]]:
-    """A ``runner(fn, args) -> results in order`` for evaluations inside one job (evolution).
+) -> Iterator[Callable[[Callable[[Any], Any], Sequence[Any]], list[Any]]]:
+    """A ``runner(fn, tasks) -> [fn(task) ...]`` in order, for the evaluations inside one job.
 
     loky keeps its worker processes (and their compiled models) alive between
     calls; with the dask backend one client serves every call.
@@ -224,16 +270,15 @@ def ordered_runner(
     import joblib
 
     if runner.backend == "sequential" or runner.workers == 1:
-        yield lambda fn, args: [fn(*a) for a in args]
+        yield lambda fn, tasks: [fn(t) for t in tasks]
         return
     if runner.backend == "dask":
         with _dask_client(runner, runner.workers), joblib.parallel_config(backend="dask"):
             par = joblib.Parallel(return_as="list")
-            yield lambda fn, args: list(par(joblib.delayed(fn)(*a) for a in args))
+            yield lambda fn, tasks: list(par(joblib.delayed(fn)(t) for t in tasks))
         return
     if runner.backend == "ray":
-        with parallel(runner, 2):  # registers the ray backend
-            pass
+        _register_ray()
     par = joblib.Parallel(n_jobs=runner.workers, backend=runner.backend, return_as="list")
     with _single_threaded_numerics():
-        yield lambda fn, args: list(par(joblib.delayed(fn)(*a) for a in args))
+        yield lambda fn, tasks: list(par(joblib.delayed(fn)(t) for t in tasks))

@@ -20,43 +20,13 @@ import numpy as np
 import pandas as pd
 
 from coroboree import analysis, schemas, study
-from coroboree.api import LEGACY_PAIRS, PAIR_KINDS
-from coroboree.pairs import KIND as PAIR_KIND
-from coroboree.pairs import PAIR_TRACE, TRACE_KIND
 from coroboree.report import figures
+from coroboree.report.labels import FOOTNOTES, KIND_LABELS, STAT_LABELS, fmt_stat
 from coroboree.report.pairplot import plot_pair
 from coroboree.report.template import esc, figure_html, page, skipped_html
 from coroboree.store import JobRecord, Store, StoreError
 
-KIND_LABELS = {
-    LEGACY_PAIRS: "the study's published data",
-    "pair-sweep": "our sweep",
-}
-
-STAT_LABELS: dict[str, str] = {
-    "gamma": "Γ, LIF decay rate (1/s)",
-    "n_robots": "robots kept (mean input as teacher > 0.5)",
-    "n_pairs": "teacher–learner pairs, n·(n−1)",
-    "feedback_ran": "pairs whose feedback stage ran",
-    "sync_success_count": "sync successes: d(x_S,x_F) > d(x_S,z_T) (pairs)",
-    "sync_success": "sync success rate, of all pairs",
-    "learn_success_count": "learned successes: d(x_L,x_F) > d(x_L,z_T) (pairs)",
-    "learn_success": "learned success rate, of all pairs",
-    "learn_success_ran": "learned success rate, of pairs whose feedback ran",
-    "median_stability_sync": "median stability, synchronised (all pairs)",
-    "median_stability_learned": "median stability, learned (pairs with mean feedback > 0)",
-    "mannwhitney_p": "Mann–Whitney U p, sync vs learned stability",
-    "within_learner_std_sync": "within-learner std of d(x_S, x_F)",
-    "within_teacher_std_sync": "within-teacher std of d(x_S, x_F)",
-    "within_learner_std_learned": "within-learner std of d(x_L, x_F)",
-    "within_teacher_std_learned": "within-teacher std of d(x_L, x_F)",
-}
-FOOTNOTES = {
-    "sync_success": "a",
-    "learn_success": "a",
-    "within_learner_std_learned": "b",
-    "within_teacher_std_learned": "b",
-}
+SWEEP_KINDS = tuple(k.name for k in schemas.SWEEP_KINDS)
 PAPER_GAMMA = 10.0  # the paper's printed numbers are for Γ = 10 s⁻¹
 
 
@@ -79,16 +49,16 @@ class Sweep:
         return f"{self.rec.kind}-g{self.gamma:g}-{self.rec.key[:8]}"
 
 
-def load_sweeps(store: Store) -> tuple[list[Sweep], list[str]]:
+def store_sweeps(store: Store) -> tuple[list[Sweep], list[str]]:
     """Every readable pair sweep (study's first, then ours, each by Γ), and notes on unreadable ones.
 
-    Reads like ``api.pair_sweeps`` but one corrupt table costs only its section.
+    One corrupt table costs only its section.
     """
     sweeps, notes = [], []
-    for kind in PAIR_KINDS:
+    for kind in SWEEP_KINDS:
         for rec in store.iter_records(kind):
             try:
-                df = store.read_table(rec, "pairs", schemas.PAIRS).to_pandas()
+                df = store.read_table(rec, "pairs").to_pandas()
             except StoreError as exc:
                 notes.append(f"{kind} {rec.key[:12]} left out: {exc}")
                 continue
@@ -100,14 +70,14 @@ def load_sweeps(store: Store) -> tuple[list[Sweep], list[str]]:
             except Exception as exc:  # a table the statistics cannot read still gets figures
                 sweep.notes.append(f"statistics not computed: {type(exc).__name__}: {exc}")
             sweeps.append(sweep)
-    order = {k: i for i, k in enumerate(PAIR_KINDS)}
+    order = {k: i for i, k in enumerate(SWEEP_KINDS)}
     sweeps.sort(key=lambda s: (order.get(s.rec.kind, 99), s.gamma, s.rec.key))
     return sweeps, notes
 
 
 def load_trace(store: Store, rec: JobRecord) -> dict[str, np.ndarray]:
     """A pair-trace job's columns as arrays (missing values NaN; all-missing columns left out)."""
-    table = store.read_table(rec, "trace", PAIR_TRACE).to_pandas()
+    table = store.read_table(rec, "trace").to_pandas()
     out: dict[str, np.ndarray] = {}
     for name in table.columns:
         if name == "frame" or table[name].isna().all():
@@ -134,7 +104,7 @@ def traced_pair(
         pair_key = trace_rec.ingredients.get("inputs", {}).get("pair")
         if pair_key not in position:
             continue
-        pair_rec = store.record(PAIR_KIND, pair_key)
+        pair_rec = store.record(schemas.PAIR.name, pair_key)
         if pair_rec is not None:
             t, learner = pair_rec.params.get("teacher_id"), pair_rec.params.get("learner_id")
             match = df[(df["teacher"] == t) & (df["learner"] == learner)]
@@ -289,12 +259,14 @@ def sweep_section(store: Store, sweep: Sweep, traces: list[JobRecord], render: R
         lambda p: figures.plot_transmission(kept, p),
     )
     parts += [_summary(sweep, kept), fig2, fig4, fig5]
-    traced = traced_pair(store, sweep, traces) if sweep.rec.kind != LEGACY_PAIRS else None
+    traced = (
+        traced_pair(store, sweep, traces) if sweep.rec.kind != schemas.LEGACY_PAIRS.name else None
+    )
     supp = []
     if traced is None:
         why = (
             "the study's published data hold no time series"
-            if sweep.rec.kind == LEGACY_PAIRS
+            if sweep.rec.kind == schemas.LEGACY_PAIRS.name
             else "no pair-trace job of this sweep's pairs is in the store "
             "(<code>coro learn TEACHER LEARNER</code> stores one)"
         )
@@ -353,37 +325,16 @@ def sweep_section(store: Store, sweep: Sweep, traces: list[JobRecord], render: R
     return "".join(parts)
 
 
-def fmt_stat(key: str, s: dict[str, Any] | None) -> str:
-    """One statistic of a sweep, as the table prints it."""
-    if not s or s.get(key) is None:
-        return "–"
-    v = s[key]
-    if key == "gamma":
-        return f"{v:g}"
-    if key in ("sync_success", "learn_success"):
-        count = s[key.replace("success", "success_count")]
-        return f"{100 * v:.1f} % ({count}/{s['n_pairs']})"
-    if key == "learn_success_ran":
-        return f"{100 * v:.1f} % ({s['learn_success_count']}/{s['feedback_ran']})"
-    if key == "mannwhitney_p":
-        return f"{v:.2g}"
-    if key.startswith("median"):
-        return f"{v:.3f}"
-    if key.startswith("within"):
-        return f"{v:.4f}"
-    return f"{int(v)}"
-
-
 def stats_table(gamma: float, sweeps: list[Sweep]) -> str:
     """The statistics at one Γ: what the paper prints, the study's published data, ours."""
     paper = np.isclose(gamma, PAPER_GAMMA)
     heads = ["statistic", "paper prints" + ("" if paper else " (Γ = 10 only)")]
     for s in sweeps:
-        who = "study's published data" if s.rec.kind == LEGACY_PAIRS else "ours"
+        who = "study's published data" if s.rec.kind == schemas.LEGACY_PAIRS.name else "ours"
         heads.append(f"{who}<br><code>{esc(s.rec.kind)} {esc(s.rec.key[:8])}</code>")
-    if not any(s.rec.kind == LEGACY_PAIRS for s in sweeps):
+    if not any(s.rec.kind == schemas.LEGACY_PAIRS.name for s in sweeps):
         heads.append("study's published data")
-    if not any(s.rec.kind != LEGACY_PAIRS for s in sweeps):
+    if not any(s.rec.kind != schemas.LEGACY_PAIRS.name for s in sweeps):
         heads.append("ours")
     rows = []
     for key in analysis.STAT_KEYS:
@@ -408,8 +359,8 @@ def build_report(store: Store, out_dir: Path) -> Path:
     """Write index.html and its PNG figures into ``out_dir``; returns the path of index.html."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    sweeps, load_notes = load_sweeps(store)
-    traces = list(store.iter_records(TRACE_KIND))
+    sweeps, load_notes = store_sweeps(store)
+    traces = list(store.iter_records(schemas.PAIR_TRACE_KIND.name))
     render = Renderer(out_dir)
     toc: list[tuple[str, str]] = [("statistics", "Statistics: the paper, the study's data, ours")]
     body: list[str] = []

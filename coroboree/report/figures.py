@@ -19,6 +19,7 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import LogLocator, MaxNLocator
 from mpl_toolkits.axes_grid1 import make_axes_locatable
 
+from coroboree import analysis
 from coroboree.control.params import FRAME_SECONDS
 from coroboree.report.pairplot import autocorr_curves, plot_autocorrs
 from coroboree.report.style import (
@@ -354,17 +355,6 @@ def plot_periods_and_stability(
 # --- Fig. 5: cultural transmission ---------------------------------------------------
 
 
-def success(pairs: pd.DataFrame, stage: str) -> tuple[int, int, int]:
-    """(successes, pairs, pairs with a value) for ``stage`` ("sync" or "learn").
-
-    Success: d(x, x_F) > d(x, z_T), i.e. closer to the teacher's input than to
-    the learner's own free gait (METHOD §7).
-    """
-    free = column(pairs, f"d_{stage}_free")
-    target = column(pairs, f"d_{stage}_target")
-    return int((free > target).sum()), len(pairs), int(free.notna().sum())
-
-
 def _pct(k: int, n: int) -> str:
     return f"{100 * k / n:.1f} %" if n else "–"
 
@@ -434,7 +424,7 @@ def plot_transmission(pairs: pd.DataFrame, path: Path) -> None:
                 f"\n({x_floor + y_floor} value(s) below {SCATTER_FLOOR:g} drawn on the grey edge)"
             )
         ax.set_title(title)
-        k, n, ran = success(pairs, stage)
+        k, n, ran = analysis.success(pairs, stage)
         text = f"success (below the diagonal):\n{_pct(k, n)} of all {n} pairs ({k})"
         if stage == "learn":
             text += f"\n{_pct(k, ran)} of the {ran} whose feedback ran"

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from coroboree.bodies import kernels
 from coroboree.bodies.base import (
     CONTACTS,
     FRONT_TILT,
@@ -56,11 +57,10 @@ class StepDetector:
         self._off[:] = 0
 
     def update(self, contacts: np.ndarray) -> np.ndarray:
-        """Feed one frame of contacts (truthy = in contact); returns this frame's events."""
-        down = contacts > 0.5
-        np.logical_and(down, self._off >= self.debounce, out=self.events)
-        self._off += 1
-        self._off[down] = 0
+        """Feed one frame of contacts (> 0.5 = in contact); returns this frame's events."""
+        kernels.detect_steps(
+            np.asarray(contacts, dtype=np.float64), self._off, self.debounce, self.events
+        )
         return self.events
 
 
@@ -129,12 +129,13 @@ ENGINES = ("auto", "python", "compiled")
 
 def compiled_supported(controller: Controller, body: Body, feedback: Feedback | None) -> bool:
     """Whether the compiled loop can run this episode (MuJoCo body, numba controller, LIF or no feedback)."""
-    from coroboree.episode_compiled import mj_step_function
-    from coroboree.social import LIFFeedback
+    from coroboree.bodies.mujoco_body import MujocoBody
+    from coroboree.control.lif import LIFFeedback
+    from coroboree.sim.compiled import mj_step_function
 
     return (
         controller.backend == "numba"
-        and hasattr(body, "qpos_adr")
+        and isinstance(body, MujocoBody)
         and (feedback is None or isinstance(feedback, LIFFeedback))
         and mj_step_function() is not None
     )
@@ -206,7 +207,7 @@ def run_episode(
         "state": np.zeros((n, 6)),  # height, side, front, heading, x, y
     }
     if compiled:
-        from coroboree.episode_compiled import run_compiled
+        from coroboree.sim.compiled import run_compiled
 
         failed = run_compiled(controller, body, u, drive_s, dir_s, ramp_frames, feedback, out)
         if failed < 0 and body.unstable():

@@ -9,8 +9,9 @@ from pathlib import Path
 import pyarrow.parquet as pq
 import pytest
 
-from coroboree import api, pairs
+from coroboree import api
 from coroboree.config import RunnerConfig, load_config
+from coroboree.pipeline import pairs
 from coroboree.schemas import PAIRS
 from coroboree.store import Store
 from tests.conftest import coro
@@ -78,25 +79,25 @@ def test_failed_pair_is_recorded_and_retried_only_with_resume(config, tmp_path, 
     real = pairs.simulate_pair
     calls = []
 
-    def flaky(store, spec, bodies):
+    def flaky(spec, store):
         calls.append(spec.params["teacher_id"] + "->" + spec.params["learner_id"])
         if calls[-1] == "hex_03->quad_01":
             raise RuntimeError("injected failure")
-        return real(store, spec, bodies)
+        return real(spec, store)
 
     monkeypatch.setattr(pairs, "simulate_pair", flaky)
-    res = api.run_pairs(cfg, st, source=ROBOTS, progress=False)
-    (_, rep, key) = res.sweeps[0]
+    res = api.run_pairs(cfg, st, source=ROBOTS)
+    rep, key = res.sweeps[0].report, res.sweeps[0].sweep_key
     assert [f[0] for f in rep.failed] == ["hex_03->quad_01"] and "injected failure" in rep.failed[
         0
     ][2]
     assert rep.ran == 6 and key is None and not res.ok
     calls.clear()
-    res = api.run_pairs(cfg, st, source=ROBOTS, progress=False)
+    res = api.run_pairs(cfg, st, source=ROBOTS)
     assert calls == [] and not res.ok
     monkeypatch.setattr(pairs, "simulate_pair", lambda *a: (calls.append("retry"), real(*a))[1])
-    res = api.run_pairs(cfg, st, source=ROBOTS, resume=True, progress=False)
-    assert calls == ["retry"] and res.ok and res.sweeps[0][2] is not None
+    res = api.run_pairs(cfg, st, source=ROBOTS, resume=True)
+    assert calls == ["retry"] and res.ok and res.sweeps[0].sweep_key is not None
 
 
 def test_learn_one_pair_with_its_figure(config, tmp_path):

@@ -11,9 +11,9 @@ from coroboree.bodies.mujoco_body import MujocoBody, substeps_per_frame
 from coroboree.bodies.registry import body_params
 from coroboree.bodies.standin import StandInBody
 from coroboree.control.controller import Controller
-from coroboree.episode import SimulationError, run_episode
 from coroboree.errors import ConfigError
 from coroboree.genome import decode_controller
+from coroboree.sim.episode import SimulationError, run_episode
 from coroboree.social import Delays, LIFFeedback, ProtocolParams
 from tests.conftest import random_genotypes
 

@@ -9,8 +9,9 @@ from coroboree import metrics
 from coroboree.control.controller import Controller
 from coroboree.control.params import NEURON_DT
 from coroboree.entrainment import (
+    EntrainmentTask,
     evaluate_entrainment,
-    filter_score,
+    filter_scores,
     impulse_train,
     period_score,
     silent_std,
@@ -68,12 +69,12 @@ def test_period_score() -> None:
 
 
 def test_silent_std_matches_a_zero_input_episode() -> None:
-    from coroboree.bodies.registry import make_body
-    from coroboree.episode import run_episode
+    from coroboree.bodies.mujoco_body import MujocoBody
+    from coroboree.sim.episode import run_episode
 
     cpg_body, filt = random_genotypes("quad", 5)
     spec = decode_controller("quad", cpg_body, filt)
-    traj = run_episode(Controller(spec), make_body("quad"), 240, seed=9, drive=0.5)
+    traj = run_episode(Controller(spec), MujocoBody("quad"), 240, seed=9, drive=0.5)
     want = float(np.mean(np.std(traj.filter_out[120:], axis=0)))
     assert silent_std(spec, 240, 9, 0.5, 0.015) == pytest.approx(want, rel=1e-12, abs=1e-12)
     assert silent_std(decode_controller("quad", cpg_body, None), 240, 9) == 0.0
@@ -81,13 +82,16 @@ def test_silent_std_matches_a_zero_input_episode() -> None:
 
 def test_filter_score_is_deterministic_and_bounded() -> None:
     cpg_body, filt = random_genotypes("quad", 2)
-    kw = dict(n_frames=300, seed=4, jitter_seed=5, jitter=0.02)
-    a = filter_score("quad", cpg_body, filt, 30.0, 1.0, **kw)
-    b = filter_score("quad", cpg_body, filt, 30.0, 1.0, **kw)
+
+    def task(ratios, seeds):
+        return EntrainmentTask(
+            "quad", tuple(cpg_body), tuple(filt), 30.0, ratios, 300, seeds, 5, 4, 0.02
+        )
+
+    (a,) = filter_scores(task((1.0,), (4,)))
+    (b,) = filter_scores(task((1.0,), (4,)))
     assert a == b
     assert 0.0 <= a.score <= 1.0 and a.in_period == 30.0 and a.sigma0 >= 0.0
     assert a.r == pytest.approx(2 * a.out_period / 30.0)
-    scores = evaluate_entrainment(
-        "quad", cpg_body, filt, 30.0, (0.618, 1.0), 300, (4, 4), 5, 4, 0.02
-    )
+    scores = evaluate_entrainment(task((0.618, 1.0), (4, 4)))
     assert scores.shape == (2,) and scores[1] == a.score

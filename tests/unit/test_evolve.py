@@ -3,36 +3,46 @@
 from __future__ import annotations
 
 import pickle
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
-from coroboree.config import EvolutionConfig, FilterEvolutionConfig
-from coroboree.evolve import (
+from coroboree.config import EvolutionConfig, FilterEvolutionConfig, RunnerConfig
+from coroboree.evolution.driver import EvolutionRun, read_checkpoint
+from coroboree.evolution.operators import (
+    UniformIntegerMutation,
+    filter_algorithm,
+    generation_termination,
+    locomotion_algorithm,
+    make_nsga3,
+    reference_directions,
+)
+from coroboree.evolution.problems import (
     GENE_HIGH,
     GENE_LOW,
     BatchProblem,
     EntrainmentProblem,
-    EvolutionRun,
-    JoblibRunner,
     LocomotionProblem,
-    UniformIntegerMutation,
-    derive_seed,
-    filter_algorithm,
-    generation_termination,
+    LocomotionTask,
+    evaluate_locomotion,
     genes_of,
-    locomotion_algorithm,
-    make_nsga3,
-    read_checkpoint,
-    reference_directions,
     sequential_runner,
 )
+from coroboree.pipeline.jobs import ordered_runner
+from coroboree.seeds import derive_seed
 
 
-def toy_objectives(genes: tuple[int, ...], seed: int) -> np.ndarray:
+@dataclass(frozen=True)
+class ToyTask:
+    genes: tuple[int, ...]
+    seed: int
+
+
+def toy_objectives(task: ToyTask) -> np.ndarray:
     """A cheap deterministic stand-in for physics: four conflicting objectives plus seeded noise."""
-    g = np.asarray(genes, dtype=np.float64)
-    noise = np.random.default_rng(seed).random(4) * 0.01
+    g = np.asarray(task.genes, dtype=np.float64)
+    noise = np.random.default_rng(task.seed).random(4) * 0.01
     return np.array([g[:4].sum(), -np.abs(g[4:8] - 5).sum(), (g % 3).sum(), -g.sum()]) + noise
 
 
@@ -44,7 +54,7 @@ class ToyProblem(BatchProblem):
 
     def tasks(self, X, generation):
         return [
-            (genes_of(x), derive_seed(self.base_seed, "toy", generation, i))
+            ToyTask(genes_of(x), derive_seed(self.base_seed, "toy", generation, i))
             for i, x in enumerate(X)
         ]
 
@@ -105,18 +115,18 @@ def test_locomotion_tasks_seeds_depend_on_generation_and_index() -> None:
     X = np.full((3, 32), 4)
     t0, t1 = p.tasks(X, 0), p.tasks(X, 1)
     assert t0 == p.tasks(X, 0)
-    seeds0 = [t[2] for t in t0]
+    seeds0 = [t.seeds for t in t0]
     assert len({s for ss in seeds0 for s in ss}) == 9
-    assert [t[2] for t in t1] != seeds0
-    assert LocomotionProblem("quad", base_seed=8).tasks(X, 0)[0][2] != seeds0[0]
+    assert [t.seeds for t in t1] != seeds0
+    assert LocomotionProblem("quad", base_seed=8).tasks(X, 0)[0].seeds != seeds0[0]
 
 
 def test_runners_agree_and_keep_order() -> None:
-    args = [((i,) * 12, i) for i in range(5)]
-    seq = sequential_runner(toy_objectives, args)
-    thr = JoblibRunner(2, "threading")(toy_objectives, args)
+    tasks = [ToyTask((i,) * 12, i) for i in range(5)]
+    seq = sequential_runner(toy_objectives, tasks)
+    with ordered_runner(RunnerConfig(backend="threading", workers=2)) as runner:
+        thr = runner(toy_objectives, tasks)
     assert all(np.array_equal(a, b) for a, b in zip(seq, thr, strict=True))
-    assert pickle.loads(pickle.dumps(JoblibRunner(2, "threading"))).n_jobs == 2
 
 
 def test_run_is_deterministic_and_seed_dependent() -> None:
@@ -164,9 +174,10 @@ def test_resume_from_checkpoint_gives_the_uninterrupted_result() -> None:
 
 def test_checkpoint_leaves_the_runner_out() -> None:
     run = make_run(5, generations=2)
-    run.problem.runner = JoblibRunner(2, "threading")
-    run.step()
-    data = run.checkpoint()
+    with ordered_runner(RunnerConfig(backend="threading", workers=2)) as runner:
+        run.problem.runner = runner
+        run.step()
+        data = run.checkpoint()
     fresh = ToyProblem(5)
     resumed = EvolutionRun.from_checkpoint(data, fresh)
     assert resumed.algorithm.problem is fresh
@@ -190,20 +201,22 @@ def test_progress_reports_every_chunk() -> None:
 
 
 def test_evaluate_locomotion_short_episode_is_deterministic() -> None:
-    from coroboree.evolve import evaluate_locomotion
     from tests.conftest import random_genotypes
 
     genes, _ = random_genotypes("quad", 3)
-    a = evaluate_locomotion("quad", genes, [1, 2, 3], stage_frames=40)
-    b = evaluate_locomotion("quad", genes, [1, 2, 3], stage_frames=40)
+    genes = tuple(genes)
+    a = evaluate_locomotion(LocomotionTask("quad", genes, (1, 2, 3), stage_frames=40))
+    b = evaluate_locomotion(LocomotionTask("quad", genes, (1, 2, 3), stage_frames=40))
     assert a.shape == (4,) and np.all(np.isfinite(a)) and np.array_equal(a, b)
-    singles = [evaluate_locomotion("quad", genes, [s], stage_frames=40) for s in (1, 2, 3)]
+    singles = [
+        evaluate_locomotion(LocomotionTask("quad", genes, (s,), stage_frames=40)) for s in (1, 2, 3)
+    ]
     assert np.array_equal(a, np.median(np.array(singles), axis=0))
 
 
 def test_unstable_simulation_gives_the_worst_fitness(monkeypatch: pytest.MonkeyPatch) -> None:
-    from coroboree import episode
-    from coroboree.evolve import WORST_LOCOMOTION, evaluate_locomotion
+    from coroboree.evolution.problems import WORST_LOCOMOTION
+    from coroboree.sim import episode
 
     calls = []
 
@@ -215,5 +228,5 @@ def test_unstable_simulation_gives_the_worst_fitness(monkeypatch: pytest.MonkeyP
 
     real = episode.run_episode
     monkeypatch.setattr(episode, "run_episode", unstable)
-    f = evaluate_locomotion("quad", [5] * 32, [1, 2, 3], stage_frames=20)
+    f = evaluate_locomotion(LocomotionTask("quad", (5,) * 32, (1, 2, 3), stage_frames=20))
     assert np.array_equal(f, np.full(4, WORST_LOCOMOTION)) and calls == [1, 2]

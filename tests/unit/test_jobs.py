@@ -7,14 +7,15 @@ import pytest
 
 from coroboree.config import RunnerConfig
 from coroboree.errors import CoroError
-from coroboree.jobs import Job, run_jobs
+from coroboree.pipeline.jobs import Job, run_jobs
 from coroboree.store import JobSpec, Store
 
 CALLS: list[int] = []
 SEQ = RunnerConfig(backend="sequential", workers=1)
 
 
-def square(x: int) -> dict[str, pa.Table]:
+def square(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
+    x = spec.params["x"]
     CALLS.append(x)
     if x < 0:
         raise ValueError(f"negative input {x}")
@@ -22,15 +23,15 @@ def square(x: int) -> dict[str, pa.Table]:
 
 
 def jobs_for(values):
-    return [Job(JobSpec("square", {"x": v}), square, (v,), f"x={v}") for v in values]
+    return [Job(JobSpec("square", {"x": v}), square, f"x={v}") for v in values]
 
 
 def test_done_jobs_are_not_run_again(tmp_path):
     CALLS.clear()
     st = Store(tmp_path)
-    rep = run_jobs(st, jobs_for([1, 2, 3]), SEQ, "t", progress=False)
+    rep = run_jobs(st, jobs_for([1, 2, 3]), SEQ, "t")
     assert (rep.total, rep.already_done, rep.ran, rep.ok) == (3, 0, 3, True)
-    rep = run_jobs(st, jobs_for([1, 2, 3, 4]), SEQ, "t", progress=False)
+    rep = run_jobs(st, jobs_for([1, 2, 3, 4]), SEQ, "t")
     assert (rep.total, rep.already_done, rep.ran) == (4, 3, 1)
     assert CALLS == [1, 2, 3, 4]
 
@@ -38,23 +39,21 @@ def test_done_jobs_are_not_run_again(tmp_path):
 def test_a_failure_is_recorded_the_others_finish_and_only_it_is_retried(tmp_path):
     CALLS.clear()
     st = Store(tmp_path)
-    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t", progress=False)
+    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t")
     assert rep.ran == 3 and len(rep.failed) == 1 and not rep.ok
     label, key, err = rep.failed[0]
     assert label == "x=-2" and "negative input -2" in err
     assert st.failures("square")[0]["key"] == key
     CALLS.clear()
-    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t", retry_failed=False, progress=False)
+    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t", retry_failed=False)
     assert CALLS == [] and len(rep.skipped_failed) == 1
-    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t", retry_failed=True, progress=False)
+    rep = run_jobs(st, jobs_for([1, -2, 3]), SEQ, "t", retry_failed=True)
     assert CALLS == [-2] and len(rep.failed) == 1
 
 
 def test_parallel_workers_write_their_own_results(tmp_path):
     st = Store(tmp_path)
-    rep = run_jobs(
-        st, jobs_for(range(6)), RunnerConfig(backend="loky", workers=2), "t", progress=False
-    )
+    rep = run_jobs(st, jobs_for(range(6)), RunnerConfig(backend="loky", workers=2), "t")
     assert rep.ok and rep.ran == 6
     rows = sorted(st.read_table(r, "t").to_pylist()[0]["x2"] for r in st.iter_records("square"))
     assert rows == [0, 1, 4, 9, 16, 25]
@@ -63,10 +62,10 @@ def test_parallel_workers_write_their_own_results(tmp_path):
 def test_a_corrupt_result_is_redone(tmp_path):
     CALLS.clear()
     st = Store(tmp_path)
-    run_jobs(st, jobs_for([5]), SEQ, "t", progress=False)
+    run_jobs(st, jobs_for([5]), SEQ, "t")
     (path,) = list(tmp_path.rglob("t.parquet"))
     path.write_bytes(b"garbage")
-    rep = run_jobs(st, jobs_for([5]), SEQ, "t", progress=False)
+    rep = run_jobs(st, jobs_for([5]), SEQ, "t")
     assert rep.ran == 1 and CALLS == [5, 5]
     (rec,) = list(st.iter_records("square"))
     assert st.read_table(rec, "t").to_pylist()[0]["x2"] == 25
@@ -76,12 +75,8 @@ def test_dask_local_cluster_gives_the_same_tables_as_loky(tmp_path):
     pytest.importorskip("dask.distributed")
     values = list(range(5))
     loky, dask = Store(tmp_path / "loky"), Store(tmp_path / "dask")
-    assert run_jobs(
-        loky, jobs_for(values), RunnerConfig(backend="loky", workers=2), "t", progress=False
-    ).ok
-    rep = run_jobs(
-        dask, jobs_for(values), RunnerConfig(backend="dask", workers=2), "t", progress=False
-    )
+    assert run_jobs(loky, jobs_for(values), RunnerConfig(backend="loky", workers=2), "t").ok
+    rep = run_jobs(dask, jobs_for(values), RunnerConfig(backend="dask", workers=2), "t")
     assert rep.ok and rep.ran == 5
 
     def tables(st):
@@ -94,4 +89,4 @@ def test_unreachable_dask_scheduler_is_one_clear_error(tmp_path):
     pytest.importorskip("dask.distributed")
     runner = RunnerConfig(backend="dask", workers=2, scheduler="tcp://127.0.0.1:9")
     with pytest.raises(CoroError, match="cannot reach the Dask scheduler at tcp://127.0.0.1:9"):
-        run_jobs(Store(tmp_path), jobs_for([1, 2]), runner, "t", progress=False)
+        run_jobs(Store(tmp_path), jobs_for([1, 2]), runner, "t")

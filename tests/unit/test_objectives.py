@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree.episode import Trajectory
 from coroboree.objectives import X0, Y0, evaluation_schedule, objectives
+from coroboree.sim.episode import Trajectory
 
 
 def straight(

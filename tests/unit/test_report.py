@@ -12,9 +12,10 @@ import pandas as pd
 import pytest
 
 from coroboree import analysis, schemas
-from coroboree.pairs import trace_table
+from coroboree.pipeline.pairs import pair_trace_table
 from coroboree.report import figures
-from coroboree.report.build import build_report, fmt_stat
+from coroboree.report.build import build_report
+from coroboree.report.labels import fmt_stat
 from coroboree.store import JobSpec, Store
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -134,7 +135,7 @@ def write_sweep(store: Store, rows: list[dict], trace_pair: tuple[str, str] | No
         keys.append(spec.key)
         if trace_pair == (row["teacher"], row["learner"]):
             trace = JobSpec("pair-trace", {"pair": spec.key}, inputs={"pair": spec.key})
-            store.write_job(trace, {"trace": trace_table(_traces())})
+            store.write_job(trace, {"trace": pair_trace_table(_traces())})
     sweep = JobSpec(
         "pair-sweep",
         {"gamma": rows[0]["gamma"]},

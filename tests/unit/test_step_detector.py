@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree.episode import StepDetector
+from coroboree.sim.episode import StepDetector
 
 
 def events_of(contacts: list[int], debounce: int) -> list[int]:

@@ -1,0 +1,237 @@
+"""Terminal tables and lines: everything ``coro`` prints about a result."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import typer
+
+
+def echo(line: str = "") -> None:
+    typer.echo(line)
+
+
+def free_table(free: Any) -> None:
+    """The free runs of a robot set (a ``pipeline.freerun.FreeRuns``)."""
+    echo(
+        f"{'robot':10s} {'body':5s} {'input':>7s} {'period s':>9s} {'stab':>6s} {'forward m':>10s}  steps/period per foot"
+    )
+    for r in free.robots:
+        s = free.summaries.get(r.robot_id)
+        if s is None:
+            echo(f"{r.robot_id:10s} {r.morphology:5s}  (failed)")
+            continue
+        flag = "  foot-dragger" if s["dragger"] else ""
+        steps = " ".join(f"{v:.2f}" for v in s["steps_per_period"])
+        echo(
+            f"{r.robot_id:10s} {r.morphology:5s} {s['mean_input']:7.2f} {s['period_s']:9.3f} "
+            f"{s['stability']:6.3f} {s['forward_m']:10.2f}  {steps}{flag}"
+        )
+    echo(
+        f"{len(free.kept)} of {len(free.robots)} robots step (mean input > 0.5); {len(free.draggers)} foot-dragger(s) left out"
+    )
+
+
+def report_failures(report: Any, what: str) -> bool:
+    """Print a run report's corrupt, failed and skipped jobs to stderr; True if any failed."""
+    for path in report.corrupt:
+        typer.echo(
+            f"coro: {what} job {path} was corrupt (checksum or done-record); moved to quarantine and redone",
+            err=True,
+        )
+    for label, key, err in report.failed:
+        typer.echo(f"coro: {what} {label} ({key[:12]}) failed: {err}", err=True)
+    for label, key, err in report.skipped_failed:
+        typer.echo(
+            f"coro: {what} {label} ({key[:12]}) failed earlier and was not retried (use --resume): {err}",
+            err=True,
+        )
+    return not report.ok
+
+
+def stage_line(r: Any) -> str:
+    return f"{r.desc}: {r.total} job(s), {r.already_done} already done, {r.ran} run"
+
+
+def stats_table(results: list[Any]) -> None:
+    """``coro analyze``: every sweep's statistics beside what the paper prints."""
+    from coroboree.report.labels import STAT_LABELS, fmt_stat
+    from coroboree.study import DENOMINATOR_NOTE, PAPER_PRINTED, WITHIN_LABEL_NOTE
+
+    marks = {"sync_success": "*", "learn_success": "*"}
+    marks |= {"within_learner_std_learned": "**", "within_teacher_std_learned": "**"}
+    for r in results:
+        s = r.stats
+        echo(f"\n{r.kind}  Γ = {s['gamma']:g} s⁻¹  (job {r.key[:12]})")
+        echo(f"  {'measure':58s} {'ours':>18s}   paper prints")
+        for key, label in STAT_LABELS.items():
+            if key == "gamma":
+                continue
+            printed = PAPER_PRINTED.get(key)
+            paper = printed[1] if printed and s["gamma"] == 10.0 else ""
+            name = label + (" " + marks[key] if key in marks else "")
+            echo(f"  {name:58s} {fmt_stat(key, s):>18s}   {paper}")
+    echo(f"\n * {DENOMINATOR_NOTE}\n ** {WITHIN_LABEL_NOTE}")
+
+
+def sim_summary(res: Any, drive: float) -> None:
+    s, r = res.summary, res.robot
+    echo(f"{s.robot_id} ({r.morphology}), {s.seconds:g} s, drive {drive:g}")
+    echo(f"  distance     {s.forward_m:+.3f} m forward, {s.sideways_m:+.3f} m sideways")
+    echo(f"  speed        {s.speed_m_s:.3f} m/s")
+    echo(f"  mean height  {s.mean_height:.3f} (of standing height)")
+    echo(
+        f"  period       {s.period_s:.3f} s (fundamental {s.fundamental_s:.3f} s), stability {s.stability:.3f}"
+    )
+    echo(
+        f"  mean input   {s.mean_input:.3f}"
+        + ("  (foot-dragger: <= 0.5)" if s.mean_input <= 0.5 else "")
+    )
+    echo(
+        "  steps/period "
+        + " ".join(f"{v:.2f}" for v in s.steps_per_period)
+        + "  (per foot, body order)"
+    )
+
+
+def bench_bodies(results: list[Any], as_json: bool) -> None:
+    if as_json:
+        echo(json.dumps([{**r.__dict__, "ratio": r.ratio} for r in results], indent=1))
+        return
+    echo(
+        f"{'robot':10s} {'body':5s} {'physics fps':>12s} {'closed loop fps':>16s} {'ratio':>6s} {'python loop fps':>16s}"
+    )
+    for r in results:
+        echo(
+            f"{r.robot_id:10s} {r.morphology:5s} {r.physics_fps:12.0f} {r.closed_loop_fps:16.0f} "
+            f"{r.ratio:6.3f} {r.python_loop_fps:16.0f}"
+        )
+    echo("(one process; physics = recorded joint targets replayed; ratio = closed loop / physics)")
+
+
+def bench_pairs(r: Any, n_frames: int, as_json: bool) -> None:
+    if as_json:
+        echo(
+            json.dumps(
+                {
+                    **r.__dict__,
+                    "frames_per_second": r.frames_per_second,
+                    "projected_sweep_seconds": r.projected_sweep_seconds,
+                },
+                indent=1,
+            )
+        )
+        return
+    echo(
+        f"{r.pairs} pairs x 3 stages x {n_frames} frames in {r.seconds:.1f} s on one core: "
+        f"{r.frames_per_second:.0f} frames/s, {r.seconds / r.pairs:.2f} s per pair"
+    )
+    echo(
+        f"projected: {r.sweep_pairs} pairs on {r.workers} workers in {r.projected_sweep_seconds / 60:.1f} min "
+        "(the learner's free stage is its stored free run)"
+    )
+
+
+def selected_table(rows: list[dict[str, Any]]) -> None:
+    echo(
+        f"{'robot':14s} {'body':5s} {'run':>3s} {'obj':>3s} {'z':>3s} {'free period s':>14s}  F1..F4"
+    )
+    for r in rows:
+        fs = " ".join(f"{v:7.3f}" for v in r["objectives"])
+        note = "" if r["free_period_s"] > 0 else "  (no gait: no filter evolved)"
+        echo(
+            f"{r['robot_id']:14s} {r['morphology']:5s} {r['run']:3d} {r['objective']:3d} {r['z']:3d} {r['free_period_s']:14.3f}  {fs}{note}"
+        )
+
+
+def store_summary(root: Any, rows: list[dict[str, Any]]) -> None:
+    echo(f"store {root}")
+    echo(f"{'kind':16s} {'done':>6s} {'corrupt':>8s} {'failed':>7s}")
+    for row in rows:
+        echo(f"{row['kind']:16s} {row['done']:6d} {row['corrupt']:8d} {row['failed']:7d}")
+
+
+def pipeline_status(name: str, root: Any, rows: list[dict[str, Any]]) -> None:
+    echo(f"{name} in store {root}")
+    echo(f"{'stage':18s} {'jobs':>5s} {'done':>5s} {'missing':>8s} {'failed':>7s} {'corrupt':>8s}")
+    for row in rows:
+        echo(
+            f"{row['stage']:18s} {row['jobs']:5d} {row['done']:5d} {row['missing']:8d} {row['failed']:7d} "
+            f"{row['corrupt']:8d}  {row['note']}"
+        )
+
+
+def explanation(entries: list[dict[str, Any]]) -> None:
+    for entry in entries:
+        echo(f"{entry['kind']} {entry['key']}: {entry['status']}")
+        if entry.get("path"):
+            echo(f"  folder: {entry['path']}")
+        if entry.get("error"):
+            echo("  error: " + entry["error"].strip().replace("\n", "\n  "))
+        echo("  key ingredients:")
+        echo(
+            "    "
+            + json.dumps(entry.get("ingredients"), indent=2, sort_keys=True).replace("\n", "\n    ")
+        )
+        for name, meta in (entry.get("tables") or {}).items():
+            echo(
+                f"  table {name}: {meta['rows']} rows, {meta['bytes']} bytes, sha256 {meta['sha256'][:16]}"
+            )
+
+
+def learn_row(row: dict[str, Any], gamma: float) -> None:
+    echo(f"{row['teacher']} -> {row['learner']}  Γ={gamma:g}  status: {row['status']}")
+    for k in (
+        "mean_input",
+        "free_period",
+        "sync_period",
+        "learn_period",
+        "sync_stability",
+        "learn_stability",
+        "d_sync_free",
+        "d_sync_target",
+        "d_learn_free",
+        "d_learn_target",
+        "d_feedback_target",
+        "mean_feedback",
+    ):
+        v = row.get(k)
+        echo(f"  {k:18s} {'–' if v is None else f'{v:.4f}'}")
+    if row.get("weights") is not None:
+        echo("  weights            " + " ".join(f"{w:.3f}" for w in row["weights"]))
+        echo("  thresholds         " + " ".join(str(t) for t in row["thresholds"]))
+
+
+def sweep_line(r: Any) -> str:
+    """One line per sweep for ``coro run``."""
+    from coroboree.report.labels import fmt_stat
+
+    s = r.stats
+    return (
+        f"{r.kind} Γ={s['gamma']:g}: {s['n_robots']} robots, {s['n_pairs']} pairs, sync success "
+        f"{fmt_stat('sync_success', s)}, learned success {fmt_stat('learn_success', s)} "
+        f"({fmt_stat('learn_success_ran', s)} of pairs that ran)"
+    )
+
+
+def dag(name: str, rows: list[dict[str, Any]], dot: bool) -> None:
+    """``coro dag``: the stages, their jobs and input edges (text, or Graphviz with ``dot``)."""
+    if dot:
+        echo(f'digraph "{name}" {{')
+        echo("  rankdir=LR; node [shape=box];")
+        for row in rows:
+            label = f"{row['stage']}\\n{row['done']}/{row['jobs']} done"
+            echo(f'  "{row["stage"]}" [label="{label}"];')
+            for src, n in row["inputs"].items():
+                echo(f'  "{src}" -> "{row["stage"]}" [label="{n}"];')
+        echo("}")
+        return
+    echo(f"{name}: stages, jobs (done/all), job kind, inputs (edges from each stage)")
+    for row in rows:
+        kinds = ",".join(row["kinds"]) or "-"
+        inputs = ", ".join(f"{src} ×{n}" for src, n in row["inputs"].items()) or "-"
+        note = f"  ({row['note']})" if row["note"] else ""
+        echo(
+            f"  {row['stage']:18s} {row['done']:5d}/{row['jobs']:<5d} {kinds:14s} ← {inputs}{note}"
+        )
