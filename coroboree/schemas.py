@@ -214,7 +214,9 @@ class JobKind:
     """A kind of job: its name in the store, its code version and the tables it writes.
 
     Bump ``version`` when the computation changes, so that old results are
-    not reused (the version is part of every job key of the kind).
+    not reused (the version is part of every job key of the kind). Version 2
+    of the simulating kinds: one instability rule (``bodies.kernels.unstable``)
+    in both episode loops, the compiled one stopping at the frame it happens.
     """
 
     name: str
@@ -227,23 +229,23 @@ LEGACY_ROBOTS = JobKind("legacy-robots", 1, {"robots": ROBOTS}, "the study's 36 
 LEGACY_PAIRS = JobKind("legacy-pairs", 1, {"pairs": PAIRS}, "one published pair sweep (one Γ)")
 EVOLVE = JobKind(
     "evolve",
-    1,
+    2,
     {"population": POPULATION, "logbook": LOGBOOK, "final": FINAL},
     "one NSGA-III locomotion run (one morphology, one run)",
 )
-REEVALUATE = JobKind("reevaluate", 1, {"final": FINAL}, "a run's final population re-evaluated")
-SELECT = JobKind("select", 1, {"selected": SELECTED}, "Eq. 5's controllers of one run")
+REEVALUATE = JobKind("reevaluate", 2, {"final": FINAL}, "a run's final population re-evaluated")
+SELECT = JobKind("select", 2, {"selected": SELECTED}, "Eq. 5's controllers of one run")
 FILTER_EVOLVE = JobKind(
     "filter-evolve",
-    1,
+    2,
     {"population": POPULATION, "logbook": LOGBOOK, "final": FINAL, "chosen": CHOSEN},
     "filter evolution of one selected robot",
 )
 EVOLVED_ROBOTS = JobKind("robots", 1, {"robots": ROBOTS}, "the evolved robot set of a config")
 RECORD_FREE = JobKind(
-    "record-free", 1, {"summary": FREE_SUMMARY, "trace": FREE_TRACE}, "one robot's free run"
+    "record-free", 2, {"summary": FREE_SUMMARY, "trace": FREE_TRACE}, "one robot's free run"
 )
-PAIR = JobKind("pair", 1, {"pair": PAIRS}, "one teacher–learner pair through the protocol")
+PAIR = JobKind("pair", 2, {"pair": PAIRS}, "one teacher–learner pair through the protocol")
 PAIR_SWEEP = JobKind("pair-sweep", 1, {"pairs": PAIRS}, "the pair rows of one Γ, gathered")
 PAIR_TRACE_KIND = JobKind("pair-trace", 1, {"trace": PAIR_TRACE}, "the time series of one pair")
 

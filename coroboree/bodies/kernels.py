@@ -8,7 +8,7 @@ directly. Each rule exists once:
   ``qpos`` and touch sensors;
 - :func:`detect_steps` — step events (contact onsets after ``debounce`` frames
   without contact) from one frame of contacts;
-- :func:`invalid_state` — the compiled loop's instability rule.
+- :func:`unstable` — when the physics has gone unstable.
 """
 
 from __future__ import annotations
@@ -55,16 +55,18 @@ def detect_steps(contacts, off, debounce, events):
 
 
 @njit(cache=True)
-def invalid_state(qpos, qvel, qadr, init_qpos):
-    """A non-finite state, the torso under the floor, or qpos exactly back at ``init_qpos``."""
-    bad = qpos[qadr + 2] < 0.0
-    at_start = True
+def unstable(qpos, qvel, qpos_adr, warnings, bad_warnings):
+    """Whether the physics went unstable: a non-finite qpos or qvel, a count above 0 of any
+    of MuJoCo's bad-state warnings (``warnings[bad_warnings]``: after a bad qpos, qvel or qacc
+    MuJoCo resets the data itself, and its warning counters are what is left to see), or the
+    torso centre below the floor."""
     for q in range(qpos.shape[0]):
         if not math.isfinite(qpos[q]):
-            bad = True
-        if qpos[q] != init_qpos[q]:
-            at_start = False
+            return True
     for q in range(qvel.shape[0]):
         if not math.isfinite(qvel[q]):
-            bad = True
-    return bad or at_start
+            return True
+    for w in bad_warnings:
+        if warnings[w] > 0:
+            return True
+    return qpos[qpos_adr + 2] < 0.0

@@ -41,7 +41,6 @@ which MuJoCo evaluates at the start of the last physics step (5 ms earlier).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, NamedTuple
 
@@ -63,10 +62,14 @@ SETTLE_SECONDS = 2.0
 FALL_HEIGHT_FRACTION = 0.5
 
 
-_BAD_STATE_WARNINGS = (
-    int(mujoco.mjtWarning.mjWARN_BADQPOS),
-    int(mujoco.mjtWarning.mjWARN_BADQVEL),
-    int(mujoco.mjtWarning.mjWARN_BADQACC),
+#: MuJoCo's warnings that mean it found a bad state and reset the data itself.
+BAD_STATE_WARNINGS = np.array(
+    [
+        int(mujoco.mjtWarning.mjWARN_BADQPOS),
+        int(mujoco.mjtWarning.mjWARN_BADQVEL),
+        int(mujoco.mjtWarning.mjWARN_BADQACC),
+    ],
+    dtype=np.int64,
 )
 
 
@@ -76,7 +79,8 @@ class MujocoArrays(NamedTuple):
     model_ptr, data_ptr: the C addresses of ``mjModel`` and ``mjData`` for
     ``mj_step``; qpos, qvel, sensordata, ctrl: MjData's arrays; qpos_adr: the
     free joint's qpos address; touch_adr: touch-sensor addresses, body order;
-    initial_qpos: qpos after ``reset``; n_substeps: physics steps per frame.
+    n_substeps: physics steps per frame; warnings: the counts of MuJoCo's warnings (a view into MjData, int32);
+    bad_warnings: the indices of the bad-state warnings among them.
     """
 
     model_ptr: int
@@ -88,7 +92,8 @@ class MujocoArrays(NamedTuple):
     ctrl: np.ndarray
     qpos_adr: int
     touch_adr: np.ndarray
-    initial_qpos: np.ndarray
+    warnings: np.ndarray
+    bad_warnings: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -245,20 +250,16 @@ class MujocoBody:
             d.ctrl,
             self.qpos_adr,
             self.touch_adr,
-            self.initial_qpos,
+            d.warning.number,
+            BAD_STATE_WARNINGS,
         )
 
     def unstable(self) -> bool:
-        """True if the state is not finite, MuJoCo reset a blown-up state, or the torso is under the floor."""
+        """True if the physics went unstable (``bodies.kernels.unstable``: the one rule of both loops)."""
         d = self.data
-        if not (math.isfinite(float(np.sum(d.qpos))) and math.isfinite(float(np.sum(d.qvel)))):
-            return True
-        # MuJoCo resets the data itself when qpos/qvel/qacc blow up; its warning
-        # counters (cleared by ``reset``) are what is left to see.
-        for w in _BAD_STATE_WARNINGS:
-            if d.warning[w].number > 0:
-                return True
-        return bool(self._pos[2] < 0.0)
+        return bool(
+            kernels.unstable(d.qpos, d.qvel, self.qpos_adr, d.warning.number, BAD_STATE_WARNINGS)
+        )
 
     # -- extras -----------------------------------------------------------------------
 

@@ -4,7 +4,7 @@
 For a :class:`~coroboree.bodies.mujoco_body.MujocoBody` and the numba
 controller it hands the whole episode to :func:`_mujoco_episode`, which calls,
 frame by frame, the same kernels the readable loop reaches through its
-objects — ``bodies.kernels.observe`` and ``detect_steps``,
+objects — ``bodies.kernels.observe``, ``detect_steps`` and ``unstable``,
 ``control.lif.lif_frame`` (the learning feedback), ``control.fast.frame``
 (the controller) — and MuJoCo's C ``mj_step`` through ctypes. Nothing is
 re-implemented here; ``tests/unit/test_bodies.py`` checks that both loops
@@ -108,7 +108,7 @@ def _mujoco_episode(
             act_out[t, j] = s.actions[j]
         for _ in range(b.n_substeps):
             step(b.model_ptr, b.data_ptr)
-        if kernels.invalid_state(b.qpos, b.qvel, b.qpos_adr, b.initial_qpos):
+        if kernels.unstable(b.qpos, b.qvel, b.qpos_adr, b.warnings, b.bad_warnings):
             return t
         for i in range(m):
             motor_re[t, i] = s.x[i, 0] if s.x[i, 0] > 0.0 else 0.0

@@ -210,8 +210,6 @@ def run_episode(
         from coroboree.sim.compiled import run_compiled
 
         failed = run_compiled(controller, body, u, drive_s, dir_s, ramp_frames, feedback, out)
-        if failed < 0 and body.unstable():
-            failed = n - 1
     else:
         failed = _python_loop(controller, body, u, drive_s, dir_s, ramp_frames, feedback, out)
     if failed >= 0:

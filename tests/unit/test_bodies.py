@@ -139,6 +139,22 @@ def test_an_unstable_simulation_raises_with_robot_and_frame():
         run_episode(Controller(_spec("quad", 14)), body, 400, seed=1, label="stiff-quad")
 
 
+@pytest.mark.parametrize("kp", [1e9, 3e5])
+def test_both_loops_stop_at_the_same_unstable_frame(kp):
+    """One instability rule (bodies.kernels.unstable): the compiled loop reports the frame
+    where MuJoCo flagged the state, as the readable loop does."""
+    body = MujocoBody("quad", dataclasses.replace(body_params("quad"), kp=kp))
+    frames = []
+    for engine in ("python", "compiled"):
+        with pytest.raises(SimulationError) as err:
+            run_episode(Controller(_spec("quad", 14)), body, 400, seed=1, engine=engine)
+        frames.append(int(str(err.value).split("frame ")[1].split()[0]))
+        assert body.unstable()
+    assert frames[0] == frames[1] < 399
+    body.reset()
+    assert not body.unstable()  # the warning counters are cleared with the state
+
+
 def test_body_overrides_are_validated():
     assert body_params("hex", {"kp": 20}).kp == 20.0
     assert body_params("quad", {"torso_size": [0.5, 0.2, 0.1]}).torso_size == (0.5, 0.2, 0.1)
