@@ -12,6 +12,16 @@ def echo(line: str = "") -> None:
     typer.echo(line)
 
 
+def free_tables(res: Any) -> None:
+    """The free runs of an ``api.FreeRunsResult``: the teachers', and the learners' when they
+    run on other bodies."""
+    if res.teachers is not res.free:
+        echo("teachers (their free runs give the teacher signals):")
+        free_table(res.teachers)
+        echo("learners (on their own bodies):")
+    free_table(res.free)
+
+
 def free_table(free: Any) -> None:
     """The free runs of a robot set (a ``pipeline.freerun.FreeRuns``)."""
     echo(
@@ -63,13 +73,15 @@ def stats_table(results: list[Any]) -> None:
     marks |= {"within_learner_std_learned": "**", "within_teacher_std_learned": "**"}
     for r in results:
         s = r.stats
-        echo(f"\n{r.kind}  Γ = {s['gamma']:g} s⁻¹  (job {r.key[:12]})")
-        echo(f"  {'measure':58s} {'ours':>18s}   paper prints")
+        made = f", config {r.config}" if r.config else ""
+        echo(f"\n{r.kind}  Γ = {s['gamma']:g} s⁻¹  (job {r.key[:12]}{made}; robots: {r.robots})")
+        paper_col = "paper prints" if r.study_robots else "(paper: other robots)"
+        echo(f"  {'measure':58s} {'value':>18s}   {paper_col}")
         for key, label in STAT_LABELS.items():
             if key == "gamma":
                 continue
             printed = PAPER_PRINTED.get(key)
-            paper = printed[1] if printed and s["gamma"] == 10.0 else ""
+            paper = printed[1] if printed and s["gamma"] == 10.0 and r.study_robots else ""
             name = label + (" " + marks[key] if key in marks else "")
             echo(f"  {name:58s} {fmt_stat(key, s):>18s}   {paper}")
     echo(f"\n * {DENOMINATOR_NOTE}\n ** {WITHIN_LABEL_NOTE}")
@@ -235,3 +247,50 @@ def dag(name: str, rows: list[dict[str, Any]], dot: bool) -> None:
         echo(
             f"  {row['stage']:18s} {row['done']:5d}/{row['jobs']:<5d} {kinds:14s} ← {inputs}{note}"
         )
+
+
+def calibration_targets(t: dict[str, Any]) -> None:
+    """The target measures of one morphology's calibration (``calibration.evaluate``)."""
+    echo(
+        f"  mean input: Spearman {t['input_spearman']:+.2f}, median {t['input_median_ours']:.2f} "
+        f"vs the study's {t['input_median_study']:.2f} (ratio {t['input_median_ratio']:.2f})"
+    )
+    periods = f"{t['periods_within']} of {t['walkers']}"
+    if "periods_within_all" in t:
+        periods += f" (of all 18: {t['periods_within_all']})"
+    echo(
+        f"  draggers: {t['draggers_found']} of the study's {t['draggers_study']}, {t['draggers_extra']} extra; "
+        f"free periods within 2 frames: {periods}; walking: {t['walking']} of {t['walkers']}"
+    )
+    if "forward_median" in t:
+        echo(
+            f"  forward travel in the free run: median {t['forward_median']:.2f} m, "
+            f"{t['forward_positive']} of {t['walkers']} forward"
+        )
+    if "shape_spearman" in t:
+        echo(
+            f"  d(x_F, z_T) per teacher: Spearman {t['shape_spearman']:+.2f}, median "
+            f"{t['shape_median_ours']:.3f} vs {t['shape_median_study']:.3f}; heights: Spearman {t['height_spearman']:+.2f}"
+        )
+
+
+def calibration(res: Any) -> None:
+    """``coro calibrate``: per job the loss, the target measures and the body it found."""
+    for key, best in res.best:
+        if best is None:
+            continue
+        echo(
+            f"{best['morphology']}: loss {best['loss']:.3f} after {best['evaluations']} evaluations (calibrate {key[:12]})"
+        )
+        calibration_targets(json.loads(best["targets"]))
+        echo("  terms: " + ", ".join(f"{k} {v:.3f}" for k, v in json.loads(best["terms"]).items()))
+    if res.written is not None:
+        echo(f"calibrated bodies: {res.written}")
+
+
+def calibration_check(name: str, evaluations: dict[str, Any]) -> None:
+    """``coro calibrate --check``: the targets on the config's bodies, from its free runs."""
+    echo(f"{name}: the calibration's targets on the record-free runs of the study's 36 robots")
+    for morph, ev in evaluations.items():
+        echo(f"{morph}: loss {ev.loss:.3f}")
+        calibration_targets(ev.targets)

@@ -53,12 +53,12 @@ class Options:
             return Store()
         return Store(cfg.store or None)
 
-    def config(self, path: Path | None):
+    def config(self, path: Path | None, bodies_optional: bool = False):
         """The experiment config at ``path`` (built-in defaults when None) with the runner
         options applied, and the store."""
         from coroboree.config import ExperimentConfig, load_config
 
-        cfg = load_config(path) if path is not None else ExperimentConfig()
+        cfg = load_config(path, bodies_optional) if path is not None else ExperimentConfig()
         runner = cfg.runner
         if self.workers is not None:
             runner = dataclasses.replace(runner, workers=self.workers)
@@ -188,7 +188,8 @@ JsonOpt = Annotated[bool, typer.Option("--json", help="Print JSON instead of a t
 RobotsOpt = Annotated[
     str | None,
     typer.Option(
-        "--robots", help="'legacy' (the study's 36 on our bodies), 'evolved', or robot ids a,b,c."
+        "--robots",
+        help="'legacy' (the study's 36 on our bodies), 'study' (its 31 without its foot-draggers), 'evolved', or robot ids a,b,c.",
     ),
 ]
 ResumeEvoOpt = Annotated[
@@ -321,7 +322,7 @@ def record_free(opts: Options, config: ConfigArg, robots: RobotsOpt = None) -> N
 
     cfg, st = opts.config(config)
     res = api.record_free(cfg, st, robots, TqdmProgress())
-    fmt.free_table(res.free)
+    fmt.free_tables(res)
     if fmt.report_failures(res.report, "free run"):
         raise typer.Exit(1)
 
@@ -353,7 +354,7 @@ def pairs(
         if not gammas:
             raise CoroError("--gamma lists no value")
     result = api.run_pairs(cfg, st, gammas, robots, resume, TqdmProgress())
-    fmt.free_table(result.free.free)
+    fmt.free_tables(result.free)
     bad = fmt.report_failures(result.free.report, "free run")
     for s in result.sweeps:
         rep = s.report
@@ -427,6 +428,44 @@ def filter_evolve(opts: Options, config: ConfigArg, resume: ResumeEvoOpt = False
     fmt.echo(f"evolved robots: {len(p.filters)} (job {p.robots.key[:12]})")
 
 
+@command("calibrate", runner=True)
+def calibrate(
+    opts: Options,
+    config: ConfigArg,
+    morphology: Annotated[
+        str | None,
+        typer.Option("--morphology", help="quad or hex only (the other keeps its default body)."),
+    ] = None,
+    resume: ResumeEvoOpt = False,
+    write: Annotated[
+        Path | None,
+        typer.Option(
+            "--write",
+            help="Where to write the calibrated bodies (default: calibrated.toml beside CONFIG).",
+            show_default=False,
+        ),
+    ] = None,
+    check: Annotated[
+        bool,
+        typer.Option(
+            "--check",
+            help="Do not calibrate: measure the targets on CONFIG's bodies from the record-free runs of the study's 36 robots.",
+        ),
+    ] = False,
+) -> None:
+    """Fit each morphology's body and step sensor to the study's free-run data (CMA-ES)."""
+    from coroboree import api
+
+    if check:
+        cfg, st = opts.config(config)
+        fmt.calibration_check(cfg.name, api.check_calibration(cfg, st, TqdmProgress()))
+        return
+    cfg, st = opts.config(config, bodies_optional=True)
+    target = write if write is not None else config.parent / "calibrated.toml"
+    res = api.run_calibrate(cfg, st, morphology, resume, target, TqdmProgress())
+    fmt.calibration(res)
+
+
 # --- the whole pipeline -------------------------------------------------------------------------
 
 
@@ -449,7 +488,7 @@ def run(
 
     cfg, st = opts.config(config)
     result = api.run_pipeline(cfg, st, resume, out, TqdmProgress())
-    fmt.free_table(result.pairs.free.free)
+    fmt.free_tables(result.pairs.free)
     bad = fmt.report_failures(result.pairs.free.report, "free run")
     for s in result.pairs.sweeps:
         bad |= fmt.report_failures(s.report, "pair")

@@ -13,6 +13,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from coroboree import analysis, schemas
@@ -47,38 +48,68 @@ def pair_sweeps(store: Store) -> list[tuple[JobRecord, pd.DataFrame]]:
 
 @dataclass(frozen=True)
 class SweepStats:
-    """The statistics of one sweep and the job they came from."""
+    """The statistics of one sweep, the job they came from, the config that made it (ours)
+    and which robots it used (in words; ``study_robots``: over the study's own)."""
 
     kind: str
     key: str
     stats: dict[str, Any]
+    config: str = ""
+    robots: str = ""
+    study_robots: bool = False
 
 
 def analyze(store: Store) -> list[SweepStats]:
-    """METHOD §7's statistics for every pair sweep in the store, ordered by kind and Γ."""
+    """METHOD §7's statistics for every pair sweep in the store, ordered by kind, config and Γ."""
+    from coroboree.report.replication import over_study_robots, robot_set_label
+
     sweeps = pair_sweeps(store)
     if not sweeps:
         raise CoroError(
             f"no pair sweeps in the store {store.root} (run 'coro import-legacy' or 'coro pairs')"
         )
-    results = [SweepStats(rec.kind, rec.key, analysis.sweep_statistics(df)) for rec, df in sweeps]
-    return sorted(results, key=lambda r: (r.kind, r.stats["gamma"], r.key))
+    legacy = [df for rec, df in sweeps if rec.kind == schemas.LEGACY_PAIRS.name]
+    study_ids = analysis.kept_robots(legacy[0]) if legacy else None
+    results = []
+    for rec, df in sweeps:
+        is_legacy = rec.kind == schemas.LEGACY_PAIRS.name
+        results.append(
+            SweepStats(
+                rec.kind,
+                rec.key,
+                analysis.sweep_statistics(df),
+                str(rec.done.get("info", {}).get("config", "")),
+                robot_set_label(df, study_ids),
+                is_legacy or over_study_robots(df, study_ids),
+            )
+        )
+    return sorted(results, key=lambda r: (r.kind, r.config, r.stats["gamma"], r.key))
 
 
 # --- robots, free runs and pairs ------------------------------------------------------------
 
 
 def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) -> list[Robot]:
-    """The robots a config's sweep uses: 'legacy', 'evolved', or comma-separated robot ids."""
+    """The robots a config's sweep uses: 'legacy' (the study's 36), 'study' (its 31: the 36
+    less its own foot-draggers, by its published mean inputs), 'evolved', or robot ids a,b,c."""
+    from coroboree.pipeline.legacy_import import study_robot_ids
     from coroboree.robots import find_robot, robots_in_store
 
     legacy_kind = (schemas.LEGACY_ROBOTS.name,)
     source = source or cfg.robots.source
-    if source == "legacy":
+    if source in ("legacy", "study"):
         robots = robots_in_store(store, legacy_kind)
         if not robots:
             import_legacy(Path(cfg.robots.legacy_path), store)
             robots = robots_in_store(store, legacy_kind)
+        if source == "study":
+            kept = set(study_robot_ids(store) or ())
+            if not kept:
+                raise CoroError(
+                    f"the study's published pair table is not in the store {store.root} "
+                    "(run 'coro import-legacy')"
+                )
+            robots = [r for r in robots if r.robot_id in kept]
         return robots
     if source == "evolved":
         robots = robots_in_store(store, (schemas.EVOLVED_ROBOTS.name,))
@@ -90,7 +121,7 @@ def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) ->
     ids = [s.strip() for s in source.split(",") if s.strip()]
     if len(ids) < 2:
         raise CoroError(
-            f"--robots needs 'legacy', 'evolved' or at least two robot ids, got {source!r}"
+            f"--robots needs 'legacy', 'study', 'evolved' or at least two robot ids, got {source!r}"
         )
     if len(set(ids)) != len(ids):
         raise CoroError(f"--robots lists a robot twice: {source!r}")
@@ -102,21 +133,36 @@ def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) ->
 
 @dataclass(frozen=True)
 class FreeRunsResult:
-    """The free runs of a robot set and what running them did."""
+    """The free runs of a robot set and what running them did. ``teachers`` and ``free``
+    (the learners') are one set unless the config puts teachers on other bodies."""
 
     free: FreeRuns
     report: RunReport
+    teachers: FreeRuns
+
+    @property
+    def kept(self) -> list[Robot]:
+        return plan.kept_pair_robots(self.teachers, self.free)
 
 
 def record_free(
     cfg: ExperimentConfig, store: Store, source: str | None = None, progress: Progress = SILENT
 ) -> FreeRunsResult:
-    """Run (or find) every robot's free run; draggers are flagged."""
+    """Run (or find) every robot's free run (on the teachers' bodies too, when they differ);
+    draggers are flagged."""
     robots = robot_set(cfg, store, source)
     specs = plan.free_specs(cfg, robots)
+    teacher_specs = plan.free_specs(cfg, robots, teachers=True) if plan.split_bodies(cfg) else {}
     jobs = [Job(specs[r.robot_id], compute_free, r.robot_id) for r in robots]
+    jobs += [
+        Job(teacher_specs[r.robot_id], compute_free, f"{r.robot_id} (teacher)")
+        for r in robots
+        if teacher_specs
+    ]
     report = run_jobs(store, jobs, cfg.runner, "record-free", retry_failed=True, progress=progress)
-    return FreeRunsResult(free_runs(store, robots, specs), report)
+    learners = free_runs(store, robots, specs)
+    teachers = free_runs(store, robots, teacher_specs) if teacher_specs else learners
+    return FreeRunsResult(learners, report, teachers)
 
 
 @dataclass(frozen=True)
@@ -160,20 +206,23 @@ def run_pairs(
     gammas = tuple(gammas or cfg.protocol.gammas)
     check_gammas(gammas)
     free = record_free(cfg, store, source, progress)
-    if len(free.free.kept) < 2:
+    if len(free.kept) < 2:
         raise CoroError(
-            f"fewer than two robots step (mean input > 0.5): {len(free.free.kept)} of {len(free.free.robots)}"
+            f"fewer than two robots step (mean input > 0.5): {len(free.kept)} of {len(free.free.robots)}"
         )
+    keep = plan.teacher_keep(cfg, store, free.teachers)
     out = []
     for gamma in gammas:
-        planned = plan.pair_specs(cfg, free.free, gamma)
+        planned = plan.pair_specs(cfg, free.teachers, gamma, free.free, keep)
         jobs = [Job(p.spec, compute_pair, p.label) for p in planned]
         desc = f"pairs Γ={gamma:g}"
         rep = run_jobs(store, jobs, cfg.runner, desc, retry_failed=resume, progress=progress)
         sweep_key = None
         if rep.ok:
             spec = plan.sweep_for(cfg, gamma, planned)
-            run_jobs(store, [Job(spec, compute_sweep, f"sweep Γ={gamma:g}")], cfg.runner, "sweep")
+            info = {"config": cfg.name, "robots": source or cfg.robots.source}
+            job = Job(spec, compute_sweep, f"sweep Γ={gamma:g}", info)
+            run_jobs(store, [job], cfg.runner, "sweep")
             if store.status(spec) == "done":
                 sweep_key = spec.key
         out.append(SweepResult(gamma, rep, sweep_key))
@@ -200,15 +249,23 @@ def learn_pair(
     if not res.report.ok:
         label, _, err = (res.report.failed + res.report.skipped_failed)[0]
         raise CoroError(f"the free run of {label} failed: {err}")
-    free = res.free
-    t_id, l_id = (r.robot_id for r in free.robots)
+    t_robot, l_robot = res.free.robots
+    if t_robot.robot_id not in res.teachers.summaries or l_robot.robot_id not in res.free.summaries:
+        raise CoroError("the free runs of the pair are not in the store")
+    keys = (res.teachers.keys[t_robot.robot_id], res.free.keys[l_robot.robot_id])
+    keep = plan.teacher_keep(cfg, store, res.teachers)
+    t_id, l_id = t_robot.robot_id, l_robot.robot_id
     spec = pair_spec(
         t_id,
-        free.keys[t_id],
+        keys[0],
         l_id,
-        free.keys[l_id],
+        keys[1],
         plan.protocol_for(cfg, gamma),
         cfg.protocol.d_window,
+        stage_seed=plan.stage_seed(cfg, t_robot, l_robot, keys),
+        teacher_signal=None
+        if keep is None
+        else {"rule": "thinned", "keep": keep[t_robot.morphology]},
     )
     row, traces = simulate_pair(spec, store)
     if store.status(spec) != "done":
@@ -474,9 +531,121 @@ def bench_pairs(cfg: ExperimentConfig, store: Store, robots: str, n_pairs: int) 
 
     seq = dataclasses.replace(cfg, runner=RunnerConfig(backend="sequential", workers=1))
     free = record_free(seq, store, robots or "quad_01,quad_05,hex_03,hex_08")
-    planned = plan.pair_specs(seq, free.free, cfg.protocol.gammas[0])[:n_pairs]
+    planned = plan.pair_specs(seq, free.teachers, cfg.protocol.gammas[0], free.free)[:n_pairs]
     if not planned:
         raise CoroError("no pairs to time")
     return bench.bench_pairs(
         store, [p.spec for p in planned], cfg.protocol.n_frames, cfg.runner.workers
     )
+
+
+# --- calibration ----------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CalibrationResult:
+    """The calibrate jobs run (in order), the best row of each, and the config written."""
+
+    reports: tuple[RunReport, ...]
+    best: tuple[tuple[str, dict[str, Any]], ...]  # (job key, best row)
+    overrides: dict[str, dict[str, Any]]
+    written: Path | None
+
+
+def run_calibrate(
+    cfg: ExperimentConfig,
+    store: Store,
+    morphology: str | None = None,
+    resume: bool = False,
+    write: Path | None = None,
+    progress: Progress = SILENT,
+) -> CalibrationResult:
+    """Fit the bodies and step sensors to the study's free runs (``pipeline.calibration``),
+    then write the calibrated bodies as a config fragment to ``write`` (when given)."""
+    from coroboree.pipeline import calibration as cal
+    from coroboree.pipeline.jobs import ordered_runner
+
+    if morphology is not None and morphology not in cal.MORPHS:
+        raise CoroError(f"--morphology must be quad or hex, got {morphology!r}")
+    from coroboree.pipeline.legacy_import import import_robots
+
+    legacy = Path(cfg.robots.legacy_path)
+    robots_key = import_robots(legacy, store)  # genotypes only: no pair table is read
+    study = cal.import_study_free_runs(legacy, store)
+    reports = []
+    with ordered_runner(cfg.runner) as runner:
+        compute = partial(cal.compute_calibrate, runner=runner, resume=resume, progress=progress)
+        while True:
+            chain = cal.calibration_chain(cfg, store, robots_key, study.key, morphology)
+            todo = [s for s in chain if store.status(s) != "done"]
+            if not todo:
+                break
+            spec = todo[0]
+            label = f"calibrate {spec.params['morphology']} round {spec.params['round']}"
+            rep = run_jobs(store, [Job(spec, compute, label)], cfg.runner, label, here=True)
+            reports.append(_must_succeed(rep))
+    best = tuple((s.key, cal.best_of(store, s)) for s in chain)
+    overrides = cal.calibrated_overrides(store, chain)
+    written = None
+    if write is not None:
+        header = [
+            f"Calibrated bodies and step sensors: written by 'coro calibrate' from {cfg.name}.",
+            "Fitted to the study's free-run data only (mean inputs, free periods and heights,",
+            "d(x_F, z_T)); its learning outcomes were not read. Jobs (coro why KEY):",
+            *(
+                f"  {s.params['morphology']} round {s.params['round']}: calibrate {s.key}"
+                for s in chain
+            ),
+        ]
+        write = Path(write)
+        tmp = write.with_name(f".{write.name}.tmp")
+        tmp.write_text(cal.calibrated_toml(overrides, header))
+        tmp.replace(write)
+        written = write
+    return CalibrationResult(tuple(reports), best, overrides, written)
+
+
+def check_calibration(
+    cfg: ExperimentConfig, store: Store, progress: Progress = SILENT
+) -> dict[str, Any]:
+    """The calibration targets on the config's bodies, measured on the record-free runs of the
+    study's 36 robots (the project's own seeds, one run each), per morphology."""
+    from coroboree import calibration as cal
+    from coroboree.pipeline import calibration as pcal
+    from coroboree.pipeline.freerun import load_free
+
+    legacy = Path(cfg.robots.legacy_path)
+    study_spec = pcal.import_study_free_runs(legacy, store)
+    study = pcal.load_study_targets(store, study_spec.key)
+    res = record_free(cfg, store, "legacy", progress)
+    decays = {r.robot_id: r.spec().filter.decay for r in res.free.robots}
+    learner_decays = tuple(decays[r] for r in study.robot_ids)
+    runs = {}
+    for r in res.free.robots:
+        rec = store.record(schemas.RECORD_FREE.name, res.free.keys[r.robot_id])
+        if rec is None:
+            raise CoroError(f"the free run of {r.robot_id} failed: see 'coro status'")
+        f = load_free(store, rec)
+        s = f.summary
+        runs[r.robot_id] = cal.robot_run(
+            r.robot_id,
+            f.z_raw,
+            f.motor,
+            f.height,
+            s["forward_m"],
+            float(np.hypot(f.x[-1] - f.x[0], f.y[-1] - f.y[0])),
+            decays[r.robot_id],
+            learner_decays,
+            f.events,
+        )
+    out = {}
+    for morph in pcal.MORPHS:
+        own = {k: v for k, v in runs.items() if k.startswith(morph + "_")}
+        periods = {k: max(1, v.period) for k, v in own.items()}
+        shape = cal.d_free_target(own, runs, decays, periods)
+        ev = cal.evaluate(own, study, shape)
+        ev.targets["periods_within_all"] = sum(
+            cal.period_ok(own[k].period, study.free_period_s[k]) for k in own
+        )
+        out[morph] = ev
+    return out

@@ -9,6 +9,7 @@ are the two shipped experiments.
 from __future__ import annotations
 
 import dataclasses
+import math
 import tomllib
 import types
 import typing
@@ -20,7 +21,8 @@ from coroboree.control.params import seconds_to_frames
 from coroboree.errors import ConfigError
 
 BACKENDS = ("loky", "threading", "sequential", "dask", "ray")
-ROBOT_SOURCES = ("evolved", "legacy")
+ROBOT_SOURCES = ("evolved", "legacy", "study")
+TEACHER_SIGNALS = ("as-recorded", "thinned")
 
 
 def _check(cond: bool, key: str, message: str) -> None:
@@ -47,7 +49,8 @@ class RunnerConfig:
 
 @dataclass(frozen=True)
 class RobotsConfig:
-    """Which robots learn from each other: "evolved" (this config's evolution) or "legacy" (the study's 36)."""
+    """Which robots learn from each other: "evolved" (this config's evolution), "legacy" (the
+    study's 36) or "study" (the study's 31: the 36 less the study's own foot-draggers)."""
 
     source: str = "evolved"
     legacy_path: str = "../shared/legacy"
@@ -69,6 +72,9 @@ class ProtocolConfig:
     homeostasis: str = "paper"
     d_window: str = "paper"
     drive: float = 0.5
+    stage_seeds: str = "learner"
+    period: str = "ours"
+    teacher_signal: str = "as-recorded"
 
     def validate(self, key: str) -> None:
         _check(
@@ -90,6 +96,17 @@ class ProtocolConfig:
             "expected 'paper' or 'published'",
         )
         _check(0 < self.drive <= 2, f"{key}.drive", "must be in (0, 2]")
+        _check(
+            self.stage_seeds in ("learner", "pair"),
+            f"{key}.stage_seeds",
+            "expected 'learner' or 'pair'",
+        )
+        _check(self.period in ("ours", "authors"), f"{key}.period", "expected 'ours' or 'authors'")
+        _check(
+            self.teacher_signal in TEACHER_SIGNALS,
+            f"{key}.teacher_signal",
+            f"expected one of {TEACHER_SIGNALS}",
+        )
 
     @property
     def n_frames(self) -> int:
@@ -172,6 +189,84 @@ class FilterEvolutionConfig:
 
 
 @dataclass(frozen=True)
+class CalibrationConfig:
+    """Fitting the bodies and step sensors to the study's free-run data (``coro calibrate``).
+
+    order, rounds: the morphologies calibrated in turn, ``rounds`` times (each
+    holds the other's latest body fixed); population, generations, sigma:
+    CMA-ES offspring per generation, generations, initial step in units of
+    each parameter's range; seconds, evaluations: free-run length and seeds per
+    robot; weights: loss-term weights over ``calibration.DEFAULT_WEIGHTS``;
+    quad, hex: the search space of each, parameter → [low, high]
+    (``"sensor.impact_force"`` for the step sensor, ``"solref.0"`` for a
+    tuple's element; [x, x] fixes a value); the search starts from the
+    default body (clipped into the space), never from the config's ``[bodies]``.
+    """
+
+    order: tuple[str, ...] = ("quad", "hex")
+    rounds: int = 1
+    population: int = 10
+    generations: int = 20
+    sigma: float = 0.25
+    seconds: float = 60.0
+    evaluations: int = 1
+    weights: dict[str, Any] = field(default_factory=dict)
+    quad: dict[str, Any] = field(default_factory=dict)
+    hex: dict[str, Any] = field(default_factory=dict)
+
+    def validate(self, key: str) -> None:
+        from coroboree.calibration import TERMS
+
+        _check(
+            len(self.order) > 0 and all(m in ("quad", "hex") for m in self.order),
+            f"{key}.order",
+            "expected a list of 'quad' and 'hex'",
+        )
+        _check(self.rounds >= 1, f"{key}.rounds", "must be at least 1")
+        _check(self.population >= 2, f"{key}.population", "must be at least 2")
+        _check(self.generations >= 1, f"{key}.generations", "must be at least 1")
+        _check(0 < self.sigma <= 1, f"{key}.sigma", "must be in (0, 1]")
+        _check(self.seconds >= 10.0, f"{key}.seconds", "must be at least 10 s")
+        _check(self.evaluations >= 1, f"{key}.evaluations", "must be at least 1")
+        for name, w in self.weights.items():
+            _check(name in TERMS, f"{key}.weights.{name}", f"unknown term; expected one of {TERMS}")
+            _check(
+                isinstance(w, int | float)
+                and not isinstance(w, bool)
+                and math.isfinite(w)
+                and w >= 0,
+                f"{key}.weights.{name}",
+                "must be a non-negative number",
+            )
+        for morph in ("quad", "hex"):
+            self.space(morph, f"{key}.{morph}")
+
+    def space(self, morphology: str, key: str = "") -> dict[str, tuple[float, float]]:
+        """The search space of ``morphology``: parameter → (low, high), checked."""
+        from coroboree.bodies.registry import space_parameter
+
+        out = {}
+        for name, rng in sorted(getattr(self, morphology).items()):
+            where = f"{key or 'calibration.' + morphology}.{name}"
+            _check(
+                isinstance(rng, list | tuple)
+                and len(rng) == 2
+                and all(isinstance(v, int | float) and not isinstance(v, bool) for v in rng)
+                and all(math.isfinite(v) for v in rng)
+                and rng[0] <= rng[1],
+                where,
+                "expected [low, high] with low <= high (equal: the value is fixed)",
+            )
+            try:
+                space_parameter(morphology, name, rng[0])
+                space_parameter(morphology, name, rng[1])
+            except ConfigError as exc:
+                raise ConfigError(f"{where}: {exc}") from None
+            out[name] = (float(rng[0]), float(rng[1]))
+        return out
+
+
+@dataclass(frozen=True)
 class ExperimentConfig:
     """One experiment: what runs, at what scale, where its results go."""
 
@@ -183,6 +278,10 @@ class ExperimentConfig:
     evolution: EvolutionConfig = field(default_factory=EvolutionConfig)
     filter_evolution: FilterEvolutionConfig = field(default_factory=FilterEvolutionConfig)
     bodies: dict[str, dict[str, Any]] = field(default_factory=dict)
+    bodies_from: str = ""
+    teacher_bodies_from: str = ""
+    teacher_bodies: dict[str, dict[str, Any]] = field(default_factory=dict)
+    calibration: CalibrationConfig = field(default_factory=CalibrationConfig)
     runner: RunnerConfig = field(default_factory=RunnerConfig)
 
     def validate(self, key: str = "") -> None:
@@ -197,12 +296,24 @@ class ExperimentConfig:
                 "expected a section [bodies.quad] or [bodies.hex]",
             )
             self.body(morph)  # unknown keys and bad values fail here, before anything runs
+        for morph in self.teacher_bodies:
+            _check(morph in ("quad", "hex"), f"teacher_bodies.{morph}", "expected quad or hex")
+            self.teacher_body(morph)
 
     def body(self, morphology: str) -> Any:
         """The body parameters of ``morphology`` with this config's ``[bodies]`` overrides."""
         from coroboree.bodies.registry import body_params
 
         return body_params(morphology, self.bodies.get(morphology))
+
+    def teacher_body(self, morphology: str) -> Any:
+        """The body a teacher of ``morphology`` runs its free run on: the config's body, unless
+        ``teacher_bodies_from`` names another config's bodies (or "default")."""
+        from coroboree.bodies.registry import body_params
+
+        if not self.teacher_bodies_from:
+            return self.body(morphology)
+        return body_params(morphology, self.teacher_bodies.get(morphology))
 
 
 def _type_name(tp: Any) -> str:
@@ -239,6 +350,8 @@ def _coerce(value: Any, tp: Any, key: str) -> Any:
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
             raise ConfigError(f"{key}: expected {_type_name(tp)}, got {value!r}")
+        if not math.isfinite(value):
+            raise ConfigError(f"{key}: expected a finite number, got {value!r}")
         return float(value)
     if tp is str:
         if not isinstance(value, str):
@@ -266,9 +379,19 @@ def config_from_dict(data: dict[str, Any], source: str = "config") -> Experiment
     return cfg
 
 
-def load_config(path: str | Path) -> ExperimentConfig:
-    """Read, parse and validate a TOML experiment file; errors name the file and key."""
-    path = Path(path)
+def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
+    """``over`` on top of ``base``: tables merge key by key, other values replace."""
+    out = dict(base)
+    for k, v in over.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _read_toml(
+    path: Path, seen: tuple[Path, ...] = (), bodies_optional: bool = False
+) -> dict[str, Any]:
+    """A TOML file as a dict, with ``extends = "other.toml"`` (relative to this file) merged
+    under it and ``teacher_bodies_from`` resolved into a ``teacher_bodies`` table."""
     try:
         text = path.read_text()
     except FileNotFoundError:
@@ -279,6 +402,46 @@ def load_config(path: str | Path) -> ExperimentConfig:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: malformed TOML ({exc})") from None
+    if "bodies_from" in data and "bodies" in data:
+        raise ConfigError(f"{path}: give either bodies_from or a [bodies] table, not both")
+    own_bodies_from = data.get("bodies_from")
+    if path.resolve() in seen:
+        raise ConfigError(f"{path}: extends itself (through {' -> '.join(map(str, seen))})")
+    seen = (*seen, path.resolve())
+    base = data.pop("extends", None)
+    if base is not None:
+        if not isinstance(base, str):
+            raise ConfigError(f"{path}: extends: expected a file name")
+        data = _merge(_read_toml(path.parent / base, seen, bodies_optional), data)
+    if isinstance(own_bodies_from, str) and own_bodies_from:
+        source_path = path.parent / own_bodies_from
+        if own_bodies_from == "default" or (bodies_optional and not source_path.exists()):
+            data["bodies"] = {}
+        else:
+            data["bodies"] = _read_toml(source_path, seen).get("bodies", {})
+    source = data.get("teacher_bodies_from")
+    if isinstance(source, str) and source and "teacher_bodies" not in data:
+        source_path = path.parent / source
+        if source == "default" or (bodies_optional and not source_path.exists()):
+            data["teacher_bodies"] = {}
+        else:
+            data["teacher_bodies"] = _read_toml(source_path, seen).get("bodies", {})
+    return data
+
+
+def load_config(path: str | Path, bodies_optional: bool = False) -> ExperimentConfig:
+    """Read, parse and validate a TOML experiment file; errors name the file and key.
+
+    ``extends = "base.toml"`` (relative to the file) starts from another
+    config; ``bodies_from = "other.toml"`` (or "default") takes the bodies of
+    another config (e.g. ``calibrated.toml``) instead of a ``[bodies]`` table;
+    ``teacher_bodies_from = "other.toml"`` (or "default") lets the teachers'
+    free runs use another config's bodies (an ablation: teacher signals from
+    one body set, learners on another). With ``bodies_optional`` a missing
+    ``bodies_from`` file means the default bodies (``coro calibrate`` writes it).
+    """
+    path = Path(path)
+    data = _read_toml(path, bodies_optional=bodies_optional)
     try:
         return config_from_dict(data, str(path))
     except ConfigError as exc:

@@ -278,3 +278,66 @@ def load_sweeps(folder: Path, robots: list[LegacyRobot]) -> list[LegacySweep]:
         digests = {f"paper4_data/{p.name}": file_digest(p) for p in files.values()}
         sweeps.append(LegacySweep(GAMMA_BY_SWEEP[number], number, robot_ids, matrices, digests))
     return sweeps
+
+
+#: The only files of ``paper4_data`` the body calibration may read: the study's free-run
+#: measures (its robots' teacher signals and free gaits). Everything measured in the sync
+#: and learned stages is the held-out test and stays unread.
+CALIBRATION_STEMS = ("indlist", "mean_input", "free_period", "free_height", "free_target_diff")
+CALIBRATION_SWEEP = 4  # Γ = 10 s⁻¹: the sweep whose free-run tables are published
+
+
+@dataclass(frozen=True)
+class StudyFreeRuns:
+    """What the study published about each robot's free run (Γ = 10 tables).
+
+    Per robot id: its mean input as a teacher (row mean over learners), its free
+    period (s, the study's reported lag: one frame less than the true lag) and
+    free height (the study's own units) as a learner; per (teacher, learner)
+    d(x_F, z_T); draggers: mean input ≤ 0.5; digests of the files read.
+    """
+
+    robot_ids: tuple[str, ...]
+    mean_input: dict[str, float]
+    free_period_s: dict[str, float]
+    free_height: dict[str, float]
+    d_free_target: dict[tuple[str, str], float]
+    digests: dict[str, str]
+
+    @property
+    def draggers(self) -> tuple[str, ...]:
+        return tuple(r for r in self.robot_ids if self.mean_input[r] <= 0.5)
+
+
+def _median(values: list[float | None]) -> float:
+    finite = sorted(v for v in values if v is not None)
+    n = len(finite)
+    if not n:
+        return float("nan")
+    return finite[n // 2] if n % 2 else 0.5 * (finite[n // 2 - 1] + finite[n // 2])
+
+
+def load_study_free_runs(folder: Path) -> StudyFreeRuns:
+    """The study's free-run measures of its 36 robots, reading only ``CALIBRATION_STEMS``."""
+    robots, _ = load_robots(folder)
+    sub = folder / "paper4_data"
+    files = {s: sub / f"singlet_adaptthresh{CALIBRATION_SWEEP}_{s}.txt" for s in CALIBRATION_STEMS}
+    for path in files.values():
+        if not path.exists():
+            raise LegacyDataError(f"{path}: missing")
+    ids = _parse_indlist(files["indlist"], robots)
+    n = len(ids)
+    mats = {s: _parse_matrix(files[s], n) for s in CALIBRATION_STEMS if s != "indlist"}
+    mean_input, period, height, d = {}, {}, {}, {}
+    for ti, t in enumerate(ids):
+        row = [v for v in mats["mean_input"][ti] if v is not None]
+        mean_input[t] = sum(row) / len(row) if row else float("nan")
+    for li, learner in enumerate(ids):
+        period[learner] = _median([mats["free_period"][ti][li] for ti in range(n)])
+        height[learner] = _median([mats["free_height"][ti][li] for ti in range(n)])
+        for ti, t in enumerate(ids):
+            v = mats["free_target_diff"][ti][li]
+            if v is not None and ti != li:
+                d[(t, learner)] = v
+    digests = {f"paper4_data/{p.name}": file_digest(p) for p in files.values()}
+    return StudyFreeRuns(ids, mean_input, period, height, d, digests)

@@ -171,7 +171,12 @@ class Periodicity:
     fundamental: int
 
 
-def periodicity(rows: np.ndarray, start: int = 0, min_lag: int | None = None) -> Periodicity:
+PERIOD_CONVENTIONS = ("ours", "authors")
+
+
+def periodicity(
+    rows: np.ndarray, start: int = 0, min_lag: int | None = None, convention: str = "ours"
+) -> Periodicity:
     """Period and stability of complex limb signals (rows: limbs, columns: frames).
 
     The study's rule on normalised autocorrelations: each row divided by its
@@ -181,10 +186,18 @@ def periodicity(rows: np.ndarray, start: int = 0, min_lag: int | None = None) ->
     min_lag 6 frames ≈ 0.1 s), reported as the true lag, and the stability
     is its height (0…1). The fundamental period is the shortest lag of a
     local peak at least 80 % as high as the highest one.
+
+    convention "authors": the authors' autocorrelation routine searched from
+    one lag later (min_lag + 2) and reported one frame less than the true lag
+    (``published_autocorr_peak``); periods are then reported that way (0
+    stays 0: no peak). "ours" (the default) reports the true lag.
     """
+    if convention not in PERIOD_CONVENTIONS:
+        raise ValueError(f"unknown period convention {convention!r}; expected {PERIOD_CONVENTIONS}")
     if min_lag is None:
         min_lag = int(math.floor(MIN_PERIOD_SECONDS / FRAME_SECONDS))
-    first = min_lag + 1
+    shift = 1 if convention == "authors" else 0
+    first = min_lag + 1 + shift
     acs = _limb_autocorrs(rows, start, normalise=True)
     curve = _combined_autocorr(acs, first) / acs.shape[0]
     if len(curve) == 0:
@@ -196,7 +209,7 @@ def periodicity(rows: np.ndarray, start: int = 0, min_lag: int | None = None) ->
     peaks, _ = find_peaks(curve[: j + 1])
     good = [int(p) for p in peaks if curve[p] >= 0.8 * height]
     fundamental = first + (good[0] if good else j)
-    return Periodicity(period=first + j, stability=height, fundamental=fundamental)
+    return Periodicity(period=first + j - shift, stability=height, fundamental=fundamental - shift)
 
 
 @dataclass(frozen=True)

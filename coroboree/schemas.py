@@ -206,6 +206,48 @@ CHOSEN = pa.schema(
 )
 
 
+# --- body calibration ---------------------------------------------------------------------
+
+STUDY_FREE = pa.schema(
+    [
+        pa.field("robot_id", pa.string(), nullable=False),
+        pa.field("morphology", pa.string(), nullable=False),
+        pa.field("mean_input", pa.float64()),  # as a teacher: mean over its learners
+        pa.field("free_period_s", pa.float64()),  # as a learner (the study's reported lag)
+        pa.field("free_height", pa.float64()),  # as a learner, the study's own units
+    ]
+)
+STUDY_FREE_TARGET = pa.schema(
+    [
+        pa.field("teacher", pa.string(), nullable=False),
+        pa.field("learner", pa.string(), nullable=False),
+        pa.field("d_free_target", pa.float64(), nullable=False),  # d(x_F, z_T)
+    ]
+)
+CANDIDATES = pa.schema(
+    [
+        pa.field("generation", pa.int32(), nullable=False),
+        pa.field("index", pa.int32(), nullable=False),
+        pa.field("x", pa.list_(pa.float64()), nullable=False),  # in the unit cube of the space
+        pa.field("overrides", pa.string(), nullable=False),  # JSON: the body's overrides
+        pa.field("loss", pa.float64(), nullable=False),
+        pa.field("terms", pa.string(), nullable=False),  # JSON: weighted loss terms
+        pa.field("targets", pa.string(), nullable=False),  # JSON: the target measures reached
+    ]
+)
+CALIBRATED = pa.schema(
+    [
+        pa.field("morphology", pa.string(), nullable=False),
+        pa.field("overrides", pa.string(), nullable=False),  # JSON, as [bodies.<m>] takes them
+        pa.field("body", pa.string(), nullable=False),  # JSON: every body parameter
+        pa.field("loss", pa.float64(), nullable=False),
+        pa.field("terms", pa.string(), nullable=False),
+        pa.field("targets", pa.string(), nullable=False),
+        pa.field("evaluations", pa.int32(), nullable=False),
+    ]
+)
+
+
 # --- the job kinds ---------------------------------------------------------------------------
 
 
@@ -248,6 +290,18 @@ RECORD_FREE = JobKind(
 PAIR = JobKind("pair", 2, {"pair": PAIRS}, "one teacher–learner pair through the protocol")
 PAIR_SWEEP = JobKind("pair-sweep", 1, {"pairs": PAIRS}, "the pair rows of one Γ, gathered")
 PAIR_TRACE_KIND = JobKind("pair-trace", 1, {"trace": PAIR_TRACE}, "the time series of one pair")
+STUDY_FREE_RUNS = JobKind(
+    "study-free-runs",
+    1,
+    {"robots": STUDY_FREE, "free_target": STUDY_FREE_TARGET},
+    "the study's published free-run measures (the calibration's only data)",
+)
+CALIBRATE = JobKind(
+    "calibrate",
+    2,
+    {"candidates": CANDIDATES, "logbook": LOGBOOK, "best": CALIBRATED},
+    "one morphology's body and step sensor fitted to the study's free runs",
+)
 
 KINDS: dict[str, JobKind] = {
     k.name: k
@@ -263,6 +317,8 @@ KINDS: dict[str, JobKind] = {
         PAIR,
         PAIR_SWEEP,
         PAIR_TRACE_KIND,
+        STUDY_FREE_RUNS,
+        CALIBRATE,
     )
 }
 

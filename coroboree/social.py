@@ -30,6 +30,7 @@ from coroboree.control.params import FRAME_SECONDS
 from coroboree.sim.episode import Trajectory, run_episode
 
 HOMEOSTASIS_RULES = ("paper", "published")
+STAGE_SEEDS = ("learner", "pair")
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,13 @@ class ProtocolParams:
     "published" (the authors' code: Δb = η(z̄_L − E/k)); drive: brain-stem
     drive; ramp_frames: joint ramp; delay_start: fraction of the sync stage
     skipped by delay learning; peak_distance: minimal peak distance as a
-    fraction of the learner period.
+    fraction of the learner period; stage_seeds: "learner" (every stage
+    restarts from the learner's own seed) or "pair" (the free stage from the
+    learner's seed, the others from a per-pair seed, as the authors' code);
+    period: the period convention of ``metrics.periodicity`` ("ours": the true
+    lag; "authors": the authors' routine, one frame less) for the learner's
+    sync period P (delays, θ), the reported periods and the teacher's period
+    in d(X, Y).
     """
 
     n_frames: int = 4000
@@ -61,6 +68,8 @@ class ProtocolParams:
     ramp_frames: int = 50
     delay_start: float = 0.1
     peak_distance: float = 0.05
+    stage_seeds: str = "learner"
+    period: str = "ours"
 
     def __post_init__(self) -> None:
         if self.gamma <= 0:
@@ -68,6 +77,12 @@ class ProtocolParams:
         if self.homeostasis not in HOMEOSTASIS_RULES:
             raise ValueError(
                 f"homeostasis must be one of {HOMEOSTASIS_RULES}, got {self.homeostasis!r}"
+            )
+        if self.stage_seeds not in STAGE_SEEDS:
+            raise ValueError(f"stage_seeds must be one of {STAGE_SEEDS}, got {self.stage_seeds!r}")
+        if self.period not in metrics.PERIOD_CONVENTIONS:
+            raise ValueError(
+                f"period must be one of {metrics.PERIOD_CONVENTIONS}, got {self.period!r}"
             )
         if self.n_frames <= self.feedback_start + self.window + 1:
             raise ValueError(f"a stage of {self.n_frames} frames is too short for the protocol")
@@ -152,24 +167,29 @@ def run_pair(
     sync_period: int | None = None,
     free: StageRun | None = None,
     label: str = "learner",
+    stage_seed: int | None = None,
 ) -> PairRun:
     """Run the four stages for one learner hearing ``z_raw`` (the teacher's impulses).
 
-    sync_period overrides the learner's measured sync-stage period (frames),
-    as the golden test does; ``free`` reuses an already simulated free stage
-    (it depends only on the learner and the seed).
+    The free stage starts from ``seed``, the other three from ``stage_seed``
+    (default: ``seed`` too). sync_period overrides the learner's measured
+    sync-stage period (frames), as the golden test does; ``free`` reuses an
+    already simulated free stage (it depends only on the learner and ``seed``).
     """
     n = params.n_frames
     if len(z_raw) != n:
         raise ValueError(f"the teacher signal has {len(z_raw)} frames, the stages {n}")
     decay = learner.p.f_decay
     z_t = teacher_input(np.asarray(z_raw, dtype=np.float64), decay)
-    kw = dict(seed=seed, drive=params.drive, direction=direction, ramp_frames=params.ramp_frames)
+    common = dict(drive=params.drive, direction=direction, ramp_frames=params.ramp_frames)
     if free is None:
-        free = StageRun(run_episode(learner, body, n, label=f"{label} free", **kw))
+        free = StageRun(run_episode(learner, body, n, seed=seed, label=f"{label} free", **common))
+    kw = dict(seed=seed if stage_seed is None else stage_seed, **common)
     sync = StageRun(run_episode(learner, body, n, inputs=z_t, label=f"{label} sync", **kw))
     if sync_period is None:
-        sync_period = metrics.periodicity(sync.trajectory.motor.T, start=n // 2).period
+        sync_period = metrics.periodicity(
+            sync.trajectory.motor.T, start=n // 2, convention=params.period
+        ).period
     delays = learn_delays(z_t, sensors_of(sync.trajectory), sync_period, params)
     if delays is None:
         return PairRun(z_t, free, sync, sync_period, None, None, None)
@@ -193,10 +213,10 @@ def learned_signal(traj: Trajectory, decay: float) -> np.ndarray:
     return metrics.lowpass(traj.impulses(), metrics.frame_decay(decay))
 
 
-def _stage_measures(prefix: str, traj: Trajectory) -> dict[str, float]:
+def _stage_measures(prefix: str, traj: Trajectory, convention: str) -> dict[str, float]:
     n = traj.n_frames
     start = metrics.analysis_start(n)
-    per = metrics.periodicity(traj.motor.T, start=start)
+    per = metrics.periodicity(traj.motor.T, start=start, convention=convention)
     return {
         f"{prefix}_height": float(np.mean(traj.height[start:])),
         f"{prefix}_period": per.period * FRAME_SECONDS,
@@ -205,12 +225,18 @@ def _stage_measures(prefix: str, traj: Trajectory) -> dict[str, float]:
 
 
 def pair_measures(
-    run: PairRun, teacher_period: int, learner_decay: float, d_window: str, gamma: float
+    run: PairRun,
+    teacher_period: int,
+    learner_decay: float,
+    d_window: str,
+    gamma: float,
+    period: str = "ours",
 ) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """The pair's row (``schemas.PAIRS`` measure columns) and its time series.
 
     teacher_period: the teacher's free period in frames (the d-window's lag
-    range); d_window: a key of ``metrics.D_WINDOWS``.
+    range); d_window: a key of ``metrics.D_WINDOWS``; period: the period
+    convention of the reported periods.
     """
     window = metrics.D_WINDOWS[d_window]
     t_t = max(1, teacher_period)
@@ -223,8 +249,8 @@ def pair_measures(
     row: dict[str, Any] = {
         "gamma": gamma,
         "mean_input": float(np.mean(z_t)),
-        **_stage_measures("free", free),
-        **_stage_measures("sync", sync),
+        **_stage_measures("free", free, period),
+        **_stage_measures("sync", sync, period),
         "d_free_target": metrics.d_metric(x_f, z_t, t_t, window),
         "d_sync_target": metrics.d_metric(x_s, z_t, t_t, window),
         "d_sync_free": metrics.d_metric(x_s, x_f, t_t, window),
@@ -247,7 +273,7 @@ def pair_measures(
         row.update(
             {
                 "status": "learned",
-                **_stage_measures("learn", learned),
+                **_stage_measures("learn", learned, period),
                 "mean_feedback": float(np.mean(z_l)),
                 "d_learn_target": metrics.d_metric(x_l, z_t, t_t, window),
                 "d_learn_free": metrics.d_metric(x_l, x_f, t_t, window),

@@ -7,10 +7,11 @@ A body takes joint targets in the controller's body order, advances one
     HEIGHT                   torso height, m (the episode normalises it)
     HEADING                  yaw of the forward vector, rad
     POS_X, POS_Y             torso position in the world plane, m
-    CONTACTS: CONTACTS + m   foot contact per limb (1.0 / 0.0), body order
+    READINGS: READINGS + m   each foot's touch reading (N; 1.0 / 0.0 for the stand-in)
+    READINGS + m: + 2m       each foot's lowest point above the floor, m
 
-Step events (swing-to-stance transitions) are derived from the contacts by
-:class:`coroboree.sim.episode.StepDetector` with the body's ``debounce_frames``.
+Step events (swing-to-stance transitions) come from the readings through the
+body's :class:`~coroboree.bodies.sensor.StepSensor` (``sim.episode.StepDetector``).
 """
 
 from __future__ import annotations
@@ -19,13 +20,15 @@ from typing import Protocol
 
 import numpy as np
 
+from coroboree.bodies.sensor import StepSensor
+
 SIDE_TILT = 0
 FRONT_TILT = 1
 HEIGHT = 2
 HEADING = 3
 POS_X = 4
 POS_Y = 5
-CONTACTS = 6
+READINGS = 6
 
 
 class Body(Protocol):
@@ -35,7 +38,7 @@ class Body(Protocol):
     n_limbs: int
     obs_size: int
     standing_height: float
-    debounce_frames: int
+    sensor: StepSensor
 
     def reset(self) -> None: ...
 

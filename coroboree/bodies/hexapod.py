@@ -40,6 +40,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from coroboree.bodies.mjcf import document, position_actuators, touch_sensors, vec
+from coroboree.bodies.sensor import StepSensor
 
 #: Leg names in body (action) order with fore–aft position index (+1 front,
 #: 0 middle, −1 hind) and side (+1 left, −1 right).
@@ -75,6 +76,10 @@ class HexapodParams:
             (MuJoCo takes the larger of the two geoms'), dimensionless.
         timestep: physics timestep, s; the 15 ms control frame must be a
             whole number of timesteps.
+        solref, solimp: MuJoCo's contact softness of every geom (timeconst s,
+            damping ratio; impedance d0, d_width, width m, midpoint, power);
+            the defaults are MuJoCo's own.
+        sensor: the step sensor of the feet (``bodies.sensor.StepSensor``).
         femur_range, tibia_range: (min, max) angle of the vertical joints,
             rad (targets span zero ± 0.5 rad, zero −0.135 … 0.135).
         coxa_range: (min, max) coxa angle, rad (targets ±0.3).
@@ -106,6 +111,9 @@ class HexapodParams:
     coxa_range: tuple[float, float] = (-0.6, 0.6)
     drop_height: float = 0.002
     tibia_sign: int = 1
+    solref: tuple[float, float] = (0.02, 1.0)
+    solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+    sensor: StepSensor = StepSensor()
 
     @property
     def initial_height(self) -> float:
@@ -169,4 +177,6 @@ def build_hexapod(params: HexapodParams = HexapodParams()) -> str:  # noqa: B008
             names, (("leg", p.femur_range), ("knee", p.tibia_range), ("coxa", p.coxa_range)), p.kp
         ),
         touch_sensors(names),
+        p.solref,
+        p.solimp,
     )

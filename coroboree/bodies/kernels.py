@@ -1,13 +1,12 @@
 """What a MuJoCo body senses each frame, as numba kernels shared by both episode loops.
 
-The readable loop (``sim.episode``) reaches these through ``MujocoBody.read``
-and ``StepDetector``; the compiled loop (``sim.compiled``) calls them
-directly. Each rule exists once:
+The readable loop (``sim.episode``) reaches these through ``MujocoBody``; the
+compiled loop (``sim.compiled``) calls them directly. Each rule exists once
+(the step sensor's is ``bodies.sensor.sense``):
 
 - :func:`observe` — the observation vector of ``bodies.base`` from MuJoCo's
-  ``qpos`` and touch sensors;
-- :func:`detect_steps` — step events (contact onsets after ``debounce`` frames
-  without contact) from one frame of contacts;
+  ``qpos``, touch sensors and foot sites;
+- :func:`accumulate` — the per-physics-step foot readings of ``substep`` sampling;
 - :func:`unstable` — when the physics has gone unstable.
 """
 
@@ -19,12 +18,12 @@ from numba import njit
 
 
 @njit(cache=True)
-def observe(qpos, qadr, sensordata, touch_adr, obs):
-    """Fill ``obs`` (6 + m): side tilt, front tilt, height (m), heading (rad), x, y (m), contacts.
+def observe(qpos, qadr, sensordata, touch_adr, site_xpos, foot_site, foot_radius, obs):
+    """Fill ``obs`` (6 + 2m): side tilt, front tilt, height (m), heading (rad), x, y (m), then
+    per foot its touch reading (N), then per foot the height of its lowest point (m).
 
     Tilts are the z components of the torso's left and forward axes (see
-    ``bodies.mujoco_body``); a foot is in contact (1.0) when its touch sensor
-    reads more than 0.
+    ``bodies.mujoco_body``).
     """
     w, x, y, z = qpos[qadr + 3], qpos[qadr + 4], qpos[qadr + 5], qpos[qadr + 6]
     fwd_x = 1.0 - 2.0 * (y * y + z * z)
@@ -35,23 +34,24 @@ def observe(qpos, qadr, sensordata, touch_adr, obs):
     obs[3] = math.atan2(fwd_y, fwd_x)
     obs[4] = qpos[qadr]
     obs[5] = qpos[qadr + 1]
-    for i in range(touch_adr.shape[0]):
-        obs[6 + i] = 1.0 if sensordata[touch_adr[i]] > 0.0 else 0.0
+    m = touch_adr.shape[0]
+    for i in range(m):
+        obs[6 + i] = sensordata[touch_adr[i]]
+        obs[6 + m + i] = site_xpos[foot_site[i], 2] - foot_radius
 
 
 @njit(cache=True)
-def detect_steps(contacts, off, debounce, events):
-    """Step events of one frame: foot i is in contact now (> 0.5) after ≥ ``debounce`` frames off.
-
-    ``off`` (int64, per foot) counts the frames each foot has been out of
-    contact and is updated in place; ``events`` (bool) receives the result.
-    """
-    for i in range(events.shape[0]):
-        down = contacts[i] > 0.5
-        events[i] = down and off[i] >= debounce
-        off[i] += 1
-        if down:
-            off[i] = 0
+def accumulate(sensordata, touch_adr, site_xpos, foot_site, foot_radius, acc):
+    """After one physics step: the largest touch reading and the lowest foot height so far
+    this frame, per foot, in ``acc`` (2m: readings, then heights)."""
+    m = touch_adr.shape[0]
+    for i in range(m):
+        r = sensordata[touch_adr[i]]
+        h = site_xpos[foot_site[i], 2] - foot_radius
+        if r > acc[i]:
+            acc[i] = r
+        if h < acc[m + i]:
+            acc[m + i] = h
 
 
 @njit(cache=True)

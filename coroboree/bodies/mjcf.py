@@ -38,6 +38,8 @@ def document(
     legs: str,
     actuators: str,
     sensors: str,
+    solref: tuple[float, ...] = (0.02, 1.0),
+    solimp: tuple[float, ...] = (0.9, 0.95, 0.001, 0.5, 2.0),
 ) -> str:
     """A complete MJCF model: options, defaults, a lit checker floor, the torso with its legs."""
     sx, sy, sz = (s / 2 for s in torso_size)
@@ -57,7 +59,8 @@ def document(
   </asset>
   <default>
     <joint type="hinge" damping="{damping:.6g}" armature="{armature:.6g}"/>
-    <geom contype="2" conaffinity="1" condim="3" friction="{fr}" material="limb"/>
+    <geom contype="2" conaffinity="1" condim="3" friction="{fr}" material="limb"
+          solref="{vec(*solref)}" solimp="{vec(*solimp)}"/>
     <position ctrllimited="true"/>
   </default>
   <worldbody>

@@ -6,7 +6,7 @@ instance its own ``MjData``. Per 15 ms frame the episode loop calls
 ``set_targets(actions)`` → ``advance()`` (``n_substeps`` physics steps) →
 ``read(obs)``.
 
-Observation vector (``obs_size = 6 + n_limbs``, float64):
+Observation vector (``obs_size = 6 + 2·n_limbs``, float64):
 
 ====  ==========================================================================
 [0]   side tilt (≈ rad): z component of the torso's left (+y body) axis;
@@ -19,8 +19,15 @@ Observation vector (``obs_size = 6 + n_limbs``, float64):
 [4]   x, [5] y: torso-centre position in the world, m (the robot starts at
       the origin facing +x, so x is forward travel, y sideways travel; +y is
       the robot's initial left).
-[6:]  foot contact per limb in body order, 1.0 / 0.0 (touch sensor > 0).
+[6:6+m]  each foot's touch reading in body order: the normal force in the
+      foot site's zone, N (the largest over the frame's physics steps with
+      ``sensor.sampling = "substep"``).
+[6+m:]  each foot's lowest point above the floor (site height − foot
+      radius), m (the lowest over the frame's steps with ``"substep"``).
 ====  ==========================================================================
+
+Which readings are step events is the body's step sensor
+(``params.sensor``, :mod:`coroboree.bodies.sensor`).
 
 Tilt convention, taken from the study's code (aszorko/COROBOREES, branch
 Paper4, ``CPG/ControllerFuncs.py`` ``Controller.getobs`` and
@@ -52,6 +59,7 @@ from coroboree.bodies.hexapod import LEGS as HEX_LEGS
 from coroboree.bodies.hexapod import HexapodParams, build_hexapod
 from coroboree.bodies.quadruped import LEGS as QUAD_LEGS
 from coroboree.bodies.quadruped import QuadrupedParams, build_quadruped
+from coroboree.bodies.registry import physical
 from coroboree.control.params import FRAME_SECONDS
 
 #: Seconds of physics with all targets at 0 used to find the standing height.
@@ -77,8 +85,10 @@ class MujocoArrays(NamedTuple):
     """What the compiled episode loop reads and writes of one body (views into its MjData).
 
     model_ptr, data_ptr: the C addresses of ``mjModel`` and ``mjData`` for
-    ``mj_step``; qpos, qvel, sensordata, ctrl: MjData's arrays; qpos_adr: the
-    free joint's qpos address; touch_adr: touch-sensor addresses, body order;
+    ``mj_step``; qpos, qvel, sensordata, ctrl, site_xpos: MjData's arrays;
+    qpos_adr: the free joint's qpos address; touch_adr: touch-sensor
+    addresses and foot_site: foot site ids, body order; foot_radius (m);
+    substep: whether the feet are sampled every physics step;
     n_substeps: physics steps per frame; warnings: the counts of MuJoCo's warnings (a view into MjData, int32);
     bad_warnings: the indices of the bad-state warnings among them.
     """
@@ -94,6 +104,10 @@ class MujocoArrays(NamedTuple):
     touch_adr: np.ndarray
     warnings: np.ndarray
     bad_warnings: np.ndarray
+    site_xpos: np.ndarray
+    foot_site: np.ndarray
+    foot_radius: float
+    substep: bool
 
 
 @dataclass(frozen=True)
@@ -135,7 +149,7 @@ def substeps_per_frame(timestep: float, frame: float = FRAME_SECONDS) -> int:
 
 
 def _model(morphology: str, params: Any) -> tuple[mujoco.MjModel, list[float]]:
-    key = (morphology, params)
+    key = (morphology, physical(params))  # the sensor does not change the model
     if key not in _MODEL_CACHE:
         xml = _KINDS[morphology].build(params)
         _MODEL_CACHE[key] = (mujoco.MjModel.from_xml_string(xml), [])
@@ -162,15 +176,6 @@ class MujocoBody:
             and 1.1–1.2 (hexapod) of it.
     """
 
-    #: A step event is a contact onset after at least this many frames without
-    #: contact (``episode.StepDetector``). Measured on the 36 published robots:
-    #: counting every 0→1 transition gives 14–17 % more onsets than requiring
-    #: 2 free frames, and those extra onsets are one-frame (15 ms) contact
-    #: chatter at touch-down; with 2 the median is 1.0 (hexapod) / 1.08
-    #: (quadruped) onsets per foot per CPG cycle. 3, 4, 5 frames remove a
-    #: further 8–9 %, 10–17 %, 11–21 % (short lift-offs of dragging feet).
-    debounce_frames = 2
-
     def __init__(self, morphology: str, params: Any = None) -> None:
         if morphology not in _KINDS:
             raise ValueError(f"unknown morphology {morphology!r}; expected 'quad' or 'hex'")
@@ -183,8 +188,9 @@ class MujocoBody:
             )
         self.morphology = morphology
         self.params = params
+        self.sensor = params.sensor
         self.n_limbs = kind.n_limbs
-        self.obs_size = 6 + self.n_limbs
+        self.obs_size = 6 + 2 * self.n_limbs
         self.n_substeps = substeps_per_frame(params.timestep)
         self.model, standing = _model(morphology, params)
         self.data = mujoco.MjData(self.model)
@@ -205,6 +211,14 @@ class MujocoBody:
             ],
             dtype=np.int64,
         )
+        self.foot_site = np.array(
+            [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"{leg}_foot") for leg in kind.legs],
+            dtype=np.int64,
+        )
+        self.foot_radius = float(params.foot_radius)
+        self._substep = params.sensor.sampling == "substep"
+        self._acc = np.zeros(2 * self.n_limbs)
+        self._acc_valid = False
         self.joint_qpos_adr = np.array(
             [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)] for n in act_names]
         )
@@ -223,18 +237,48 @@ class MujocoBody:
         """Initial pose: torso at the origin facing +x, legs straight, targets 0; deterministic."""
         mujoco.mj_resetData(self.model, self.data)
         mujoco.mj_forward(self.model, self.data)
+        self._acc_valid = False
 
     def set_targets(self, actions: np.ndarray) -> None:
         """Joint targets (3m,), rad, body order [upper/leg, knee, hip/coxa] → ``data.ctrl``."""
         self.data.ctrl[:] = actions
 
     def advance(self) -> None:
-        """One control frame: ``n_substeps`` physics steps."""
-        mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+        """One control frame: ``n_substeps`` physics steps (with ``substep`` sampling, the feet
+        are read after each)."""
+        if not self._substep:
+            mujoco.mj_step(self.model, self.data, nstep=self.n_substeps)
+            return
+        m, d = self.n_limbs, self.data
+        self._acc[:m] = 0.0
+        self._acc[m:] = np.inf
+        for _ in range(self.n_substeps):
+            mujoco.mj_step(self.model, d)
+            kernels.accumulate(
+                d.sensordata,
+                self.touch_adr,
+                d.site_xpos,
+                self.foot_site,
+                self.foot_radius,
+                self._acc,
+            )
+        self._acc_valid = True
 
     def read(self, obs: np.ndarray) -> None:
         """Fill ``obs`` (length ``obs_size``) with the observation; see the module docstring."""
-        kernels.observe(self.data.qpos, self.qpos_adr, self.data.sensordata, self.touch_adr, obs)
+        d = self.data
+        kernels.observe(
+            d.qpos,
+            self.qpos_adr,
+            d.sensordata,
+            self.touch_adr,
+            d.site_xpos,
+            self.foot_site,
+            self.foot_radius,
+            obs,
+        )
+        if self._acc_valid:
+            obs[6:] = self._acc
 
     def arrays(self) -> MujocoArrays:
         """This body's arrays and C pointers for the compiled loop (the one place that reads
@@ -252,6 +296,10 @@ class MujocoBody:
             self.touch_adr,
             d.warning.number,
             BAD_STATE_WARNINGS,
+            d.site_xpos,
+            self.foot_site,
+            self.foot_radius,
+            self._substep,
         )
 
     def unstable(self) -> bool:

@@ -44,6 +44,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from coroboree.bodies.mjcf import document, position_actuators, touch_sensors, vec
+from coroboree.bodies.sensor import StepSensor
 
 #: Leg names in body (action) order, with fore–aft and lateral signs.
 LEGS: tuple[tuple[str, int, int], ...] = (
@@ -77,6 +78,10 @@ class QuadrupedParams:
             (MuJoCo takes the larger of the two geoms'), dimensionless.
         timestep: physics timestep, s; the 15 ms control frame must be a
             whole number of timesteps.
+        solref, solimp: MuJoCo's contact softness of every geom (timeconst s,
+            damping ratio; impedance d0, d_width, width m, midpoint, power);
+            the defaults are MuJoCo's own.
+        sensor: the step sensor of the feet (``bodies.sensor.StepSensor``).
         upper_range: (min, max) upper-leg joint angle, rad. Controller
             targets span leg_zero ± 1 rad (leg_zero 0 … 0.5), plus the 0.015
             rad direction offset.
@@ -114,6 +119,9 @@ class QuadrupedParams:
     drop_height: float = 0.002
     upper_sign: int = -1
     knee_sign: int = -1
+    solref: tuple[float, float] = (0.02, 1.0)
+    solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
+    sensor: StepSensor = StepSensor()
 
     @property
     def leg_drop(self) -> float:
@@ -183,4 +191,6 @@ def build_quadruped(params: QuadrupedParams = QuadrupedParams()) -> str:  # noqa
             names, (("upper", p.upper_range), ("knee", p.knee_range), ("hip", p.hip_range)), p.kp
         ),
         touch_sensors(names),
+        p.solref,
+        p.solimp,
     )

@@ -1,16 +1,70 @@
-"""Body parameters from a config's ``[bodies.quad]`` / ``[bodies.hex]`` overrides, and back to JSON."""
+"""Body parameters from a config's ``[bodies.quad]`` / ``[bodies.hex]`` overrides, and back to JSON.
+
+Overrides name fields of ``QuadrupedParams`` / ``HexapodParams``; the step
+sensor is a table of its own, ``[bodies.hex.sensor]``, with the fields of
+``bodies.sensor.StepSensor``. Every value is checked (type, finiteness,
+range) and a bad one is a ConfigError naming its key.
+"""
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from collections.abc import Mapping
 from typing import Any
 
 from coroboree.bodies.hexapod import HexapodParams
 from coroboree.bodies.quadruped import QuadrupedParams
+from coroboree.bodies.sensor import StepSensor
 from coroboree.errors import ConfigError
 
 PARAM_TYPES: dict[str, type] = {"quad": QuadrupedParams, "hex": HexapodParams}
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise ConfigError(f"{name}: expected a number, got {value!r}")
+    if not math.isfinite(value):
+        raise ConfigError(f"{name}: expected a finite number, got {value!r}")
+    return float(value)
+
+
+def _value(name: str, default: Any, value: Any) -> Any:
+    """``value`` coerced to the type of ``default`` (a field's default), or a ConfigError."""
+    if isinstance(default, str):
+        if not isinstance(value, str):
+            raise ConfigError(f"{name}: expected a string, got {value!r}")
+        return value
+    if isinstance(default, tuple):
+        if not isinstance(value, list | tuple) or len(value) != len(default):
+            raise ConfigError(f"{name}: expected a list of {len(default)} numbers")
+        return tuple(_number(name, v) for v in value)
+    number = _number(name, value)
+    if isinstance(default, int):
+        if int(number) != number:
+            raise ConfigError(f"{name}: expected an integer, got {value!r}")
+        return int(number)
+    return number
+
+
+def _replace(cls: type, defaults: Any, overrides: Mapping[str, Any], prefix: str) -> dict:
+    fields = {f.name for f in dataclasses.fields(cls)}
+    kwargs = {}
+    for key, value in overrides.items():
+        name = f"{prefix}.{key}"
+        if key not in fields:
+            raise ConfigError(f"{name}: unknown key")
+        default = getattr(defaults, key)
+        if isinstance(default, StepSensor):
+            if not isinstance(value, Mapping):
+                raise ConfigError(f"{name}: expected a table [{name}]")
+            try:
+                kwargs[key] = StepSensor(**_replace(StepSensor, default, value, name))
+            except ValueError as exc:
+                raise ConfigError(f"{prefix}.{exc}") from None
+        else:
+            kwargs[key] = _value(name, default, value)
+    return kwargs
 
 
 def body_params(morphology: str, overrides: Mapping[str, Any] | None = None) -> Any:
@@ -18,41 +72,77 @@ def body_params(morphology: str, overrides: Mapping[str, Any] | None = None) -> 
     if morphology not in PARAM_TYPES:
         raise ConfigError(f"bodies.{morphology}: unknown morphology; expected quad or hex")
     cls = PARAM_TYPES[morphology]
-    fields = {f.name: f for f in dataclasses.fields(cls)}
     defaults = cls()
-    kwargs = {}
-    for key, value in (overrides or {}).items():
-        name = f"bodies.{morphology}.{key}"
-        if key not in fields:
-            raise ConfigError(f"{name}: unknown key")
-        default = getattr(defaults, key)
-        if isinstance(default, tuple):
-            if not isinstance(value, list | tuple) or len(value) != len(default):
-                raise ConfigError(f"{name}: expected a list of {len(default)} numbers")
-            if not all(isinstance(v, int | float) and not isinstance(v, bool) for v in value):
-                raise ConfigError(f"{name}: expected numbers")
-            value = tuple(float(v) for v in value)
-        elif (
-            isinstance(default, bool)
-            or not isinstance(value, int | float)
-            or isinstance(value, bool)
-        ):
-            raise ConfigError(f"{name}: expected a number, got {value!r}")
-        elif isinstance(default, int):
-            if int(value) != value:
-                raise ConfigError(f"{name}: expected an integer, got {value!r}")
-            value = int(value)
-        else:
-            value = float(value)
-        kwargs[key] = value
+    kwargs = _replace(cls, defaults, overrides or {}, f"bodies.{morphology}")
     params = dataclasses.replace(defaults, **kwargs)
     if params.timestep <= 0 or params.kp <= 0 or params.friction <= 0:
         raise ConfigError(f"bodies.{morphology}: timestep, kp and friction must be positive")
+    if any(v <= 0 for v in params.solref[:1]) or not all(0 < v < 1 for v in params.solimp[:2]):
+        raise ConfigError(
+            f"bodies.{morphology}: solref's time constant must be positive and solimp's first two values in (0, 1)"
+        )
     return params
 
 
 def params_dict(params: Any) -> dict[str, Any]:
-    """Plain JSON of body parameters (for job keys)."""
-    return {
-        k: list(v) if isinstance(v, tuple) else v for k, v in dataclasses.asdict(params).items()
-    }
+    """Plain JSON of body parameters (for job keys); the sensor as a nested table."""
+
+    def plain(v: Any) -> Any:
+        if isinstance(v, tuple):
+            return list(v)
+        if isinstance(v, dict):
+            return {k: plain(x) for k, x in v.items()}
+        return v
+
+    return {k: plain(v) for k, v in dataclasses.asdict(params).items()}
+
+
+def physical(params: Any) -> Any:
+    """The parameters with the default sensor: what the MuJoCo model is built from."""
+    return dataclasses.replace(params, sensor=StepSensor())
+
+
+def space_parameter(morphology: str, name: str, value: float) -> dict[str, Any]:
+    """The body overrides that set one calibration parameter to ``value`` (checked).
+
+    name: a body field (``kp``), a tuple field's element (``solref.0``) or a
+    step-sensor field (``sensor.impact_force``); integer fields are rounded.
+    """
+    cls = PARAM_TYPES[morphology]
+    defaults = cls()
+    head, _, tail = name.partition(".")
+    fields = {f.name for f in dataclasses.fields(cls)}
+    if head not in fields:
+        raise ConfigError(f"not a parameter of the {morphology} body")
+    default = getattr(defaults, head)
+    if isinstance(default, StepSensor):
+        sensor_fields = {f.name: getattr(default, f.name) for f in dataclasses.fields(StepSensor)}
+        if tail not in sensor_fields or isinstance(sensor_fields[tail], str):
+            raise ConfigError(f"not a numeric parameter of the step sensor ({tail!r})")
+        v = int(round(value)) if isinstance(sensor_fields[tail], int) else float(value)
+        return {"sensor": {tail: v}}
+    if isinstance(default, tuple):
+        if not tail.isdigit() or int(tail) >= len(default):
+            raise ConfigError(f"{head} has {len(default)} elements: name one as {head}.0 …")
+        return {head: {int(tail): float(value)}}
+    if tail or isinstance(default, str):
+        raise ConfigError(f"not a numeric parameter of the {morphology} body")
+    return {head: int(round(value)) if isinstance(default, int) else float(value)}
+
+
+def overrides_from(morphology: str, values: Mapping[str, float]) -> dict[str, Any]:
+    """Body overrides (as ``[bodies.<m>]`` takes them) setting every named parameter."""
+    defaults = PARAM_TYPES[morphology]()
+    out: dict[str, Any] = {}
+    for name, value in sorted(values.items()):
+        for key, v in space_parameter(morphology, name, value).items():
+            if key == "sensor":
+                out.setdefault("sensor", {}).update(v)
+            elif isinstance(v, dict):
+                current = list(out.get(key, getattr(defaults, key)))
+                for i, x in v.items():
+                    current[i] = x
+                out[key] = current
+            else:
+                out[key] = v
+    return out

@@ -5,7 +5,7 @@ u_i(t−2) < 0 ≤ u_i(t−1), where u_i(k) is the upper-joint target of limb i 
 at frame k minus limb_sign_i · leg_zero; never in frames 0 and 1. As a
 contact signal: contact_i(t) = [u_i(t−1) ≥ 0], and "in contact" before any
 target was sent, so that the onset rule with no debounce gives exactly the
-sensor above. The authors' protocol was run on this body to make
+sensor above (``StepSensor(debounce=1)``). The authors' protocol was run on this body to make
 ``reference/protocol_*.npz``.
 """
 
@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from coroboree.bodies.base import CONTACTS, HEIGHT
+from coroboree.bodies.base import HEIGHT, READINGS
+from coroboree.bodies.sensor import StepSensor
 from coroboree.genome import ControllerSpec
 
 
@@ -21,13 +22,13 @@ class StandInBody:
     """Kinematic stand-in; see the module docstring."""
 
     standing_height = 1.0
-    debounce_frames = 1
+    sensor = StepSensor(debounce=1)
 
     def __init__(self, spec: ControllerSpec) -> None:
         layout = spec.layout
         self.morphology = layout.name
         self.n_limbs = layout.n_limbs
-        self.obs_size = CONTACTS + self.n_limbs
+        self.obs_size = READINGS + 2 * self.n_limbs
         self._offset = np.array(layout.limb_sign_leg, dtype=float) * spec.body.leg_zero
         self._pending = np.zeros(self.n_limbs)
         self._sent = np.zeros(self.n_limbs)
@@ -46,12 +47,14 @@ class StandInBody:
         self._has_sent = True
 
     def read(self, obs: np.ndarray) -> None:
-        obs[:CONTACTS] = 0.0
+        m = self.n_limbs
+        obs[:READINGS] = 0.0
         obs[HEIGHT] = self.standing_height
         if self._has_sent:
-            obs[CONTACTS:] = self._sent >= 0.0
+            obs[READINGS : READINGS + m] = self._sent >= 0.0
         else:
-            obs[CONTACTS:] = 1.0
+            obs[READINGS : READINGS + m] = 1.0
+        obs[READINGS + m :] = np.inf  # no proximity: only the contact reading counts
 
     def unstable(self) -> bool:
         return False

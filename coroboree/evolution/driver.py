@@ -126,7 +126,8 @@ def _stats(objectives: np.ndarray) -> dict[str, list[float]]:
 
 
 class EvolutionRun:
-    """NSGA-III driven generation by generation with ask / evaluate / tell.
+    """A pymoo algorithm (NSGA-III; CMA-ES for the calibration) driven generation by
+    generation with ask / evaluate / tell.
 
     After every generation ``on_generation(generation, checkpoint_bytes, X,
     objectives)`` gets the number of completed generations (1 after the
@@ -194,9 +195,12 @@ class EvolutionRun:
         return not self.algorithm.has_next()
 
     def population(self) -> tuple[np.ndarray, np.ndarray]:
-        """The current population: X (n, n_var) int, objectives (n, n_obj) maximised."""
+        """The current population: X (n, n_var) — int genes for an integer problem —,
+        objectives (n, n_obj) maximised."""
         pop = self.algorithm.pop
-        X = np.rint(pop.get("X")).astype(np.int64)
+        X = np.asarray(pop.get("X"), dtype=np.float64)
+        if self.problem.vtype is int:
+            X = np.rint(X).astype(np.int64)
         return X, -np.asarray(pop.get("F"), dtype=np.float64)
 
     def checkpoint(self) -> bytes:

@@ -114,7 +114,8 @@ def genes_of(row: np.ndarray) -> tuple[int, ...]:
 
 
 class BatchProblem(Problem):
-    """A pymoo Problem on integer genes 1..10 whose rows go to an injected runner as tasks.
+    """A pymoo Problem on integer genes 1..10 (or on ``bounds`` with ``vtype=float``) whose
+    rows go to an injected runner as tasks.
 
     Subclasses give ``task_fn`` (a module-level function of one task returning
     the objectives to maximise) and ``tasks(X, generation)``. ``_evaluate``
@@ -134,13 +135,15 @@ class BatchProblem(Problem):
         base_seed: int,
         runner: Runner | None = None,
         chunk_size: int | None = None,
+        bounds: tuple[float, float] = (GENE_LOW, GENE_HIGH),
+        vtype: type = int,
     ) -> None:
         super().__init__(
             n_var=n_var,
             n_obj=n_obj,
-            xl=GENE_LOW,
-            xu=GENE_HIGH,
-            vtype=int,
+            xl=bounds[0],
+            xu=bounds[1],
+            vtype=vtype,
             requires_kwargs=True,
         )
         if chunk_size is not None and chunk_size < 1:

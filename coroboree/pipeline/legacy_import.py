@@ -108,3 +108,40 @@ def import_legacy(path: Path, store: Store) -> ImportResult:
         written.append(spec.key)
     skipped = tuple(spec.key for spec, _ in jobs if spec.key not in written)
     return ImportResult(robots_spec.key, len(robots), tuple(sweep_keys), tuple(written), skipped)
+
+
+def import_robots(path: Path, store: Store) -> str:
+    """Import only the study's 36 robots (their genotype files; no pair table is read).
+
+    Returns the legacy-robots job key (the same job ``import_legacy`` writes).
+    """
+    robots, digests = load_robots(path)
+    spec = legacy_robots_spec(digests)
+    if store.status(spec) != "done":
+        table = schemas.table_from_rows(_robot_rows(robots), schemas.ROBOTS)
+        store.write_job(spec, {"robots": table}, info={"source": str(path)})
+    return spec.key
+
+
+def study_pairs(store: Store, gamma: float = 10.0) -> Any:
+    """The study's published pair table at Γ (a DataFrame), or None when it is not imported."""
+    for rec in store.iter_records(schemas.LEGACY_PAIRS.name):
+        if rec.params.get("gamma") == gamma:
+            return store.read_table(rec, "pairs").to_pandas()
+    return None
+
+
+def study_robot_ids(store: Store) -> list[str] | None:
+    """The study's kept robots (mean input as a teacher > 0.5 in its own published table)."""
+    from coroboree.analysis import kept_robots
+
+    df = study_pairs(store)
+    return None if df is None else kept_robots(df)
+
+
+def study_teacher_inputs(store: Store) -> dict[str, float] | None:
+    """Each robot's published mean input as a teacher (mean over its learners)."""
+    df = study_pairs(store)
+    if df is None:
+        return None
+    return {str(k): float(v) for k, v in df.groupby("teacher")["mean_input"].mean().items()}

@@ -17,9 +17,10 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import schemas
-from coroboree.pipeline.freerun import job_body, job_robot, load_free
+from coroboree import metrics, schemas
+from coroboree.pipeline.freerun import FreeRun, job_body, job_robot, load_free
 from coroboree.robots import assemble
+from coroboree.seeds import key_seed
 from coroboree.social import ProtocolParams, StageRun, pair_measures, run_pair
 from coroboree.store import JobSpec, Store, job_spec
 
@@ -31,8 +32,17 @@ def pair_spec(
     learner_key: str,
     protocol: ProtocolParams,
     d_window: str,
+    stage_seed: int | None = None,
+    teacher_signal: dict[str, Any] | None = None,
 ) -> JobSpec:
-    """The pair-learn job of one teacher–learner pair."""
+    """The pair-learn job of one teacher–learner pair.
+
+    stage_seed: the seed of the three stages after the free one (None: the
+    learner's own seed); teacher_signal: {"rule": "as-recorded"} or
+    {"rule": "thinned", "keep": p} (each of the teacher's step events kept
+    with probability p, drawn from a generator seeded by the teacher's
+    record-free key, so that every learner hears the same thinned signal).
+    """
     return job_spec(
         schemas.PAIR,
         {
@@ -40,6 +50,8 @@ def pair_spec(
             "learner_id": learner_id,
             "protocol": dataclasses.asdict(protocol),
             "d_window": d_window,
+            "stage_seed": stage_seed,
+            "teacher_signal": teacher_signal or {"rule": "as-recorded"},
         },
         inputs={"teacher": teacher_key, "learner": learner_key},
     )
@@ -57,6 +69,20 @@ def sweep_spec(gamma: float, pair_keys: list[str], settings: dict[str, Any]) -> 
 def trace_spec(pair: JobSpec) -> JobSpec:
     """The pair-trace job of a pair job."""
     return job_spec(schemas.PAIR_TRACE_KIND, {"pair": pair.key}, inputs={"pair": pair.key})
+
+
+def teacher_signal(
+    teacher: FreeRun, teacher_key: str, rule: dict[str, Any], impulse: float
+) -> np.ndarray:
+    """z_raw of the teacher as the learner hears it: as recorded, or thinned (``impulse`` per
+    kept step event)."""
+    if rule["rule"] == "as-recorded":
+        return teacher.z_raw
+    if rule["rule"] == "thinned":
+        rng = np.random.default_rng(key_seed(teacher_key, "thinned"))
+        kept = teacher.events & (rng.random(teacher.events.shape) < rule["keep"])
+        return impulse * kept.sum(axis=1).astype(np.float64)
+    raise ValueError(f"unknown teacher-signal rule {rule['rule']!r}")
 
 
 def simulate_pair(spec: JobSpec, store: Store) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
@@ -77,18 +103,31 @@ def simulate_pair(spec: JobSpec, store: Store) -> tuple[dict[str, Any], dict[str
     if protocol.n_frames != lp["n_frames"] or protocol.n_frames != teacher_rec.params["n_frames"]:
         raise ValueError("the protocol's stage length differs from the free runs'")
     ctl, body = assemble(robot, job_body(lp))
+    z_raw = teacher_signal(
+        teacher, spec.inputs["teacher"], spec.params["teacher_signal"], protocol.impulse
+    )
     run = run_pair(
         ctl,
         body,
-        teacher.z_raw,
+        z_raw,
         learner_free.summary["seed"],
         protocol,
         direction=lp["direction"],
         free=StageRun(learner_free.as_trajectory()),
         label=f"{spec.params['teacher_id']} -> {robot.robot_id}",
+        stage_seed=spec.params["stage_seed"],
     )
+    n = len(teacher.z_raw)
+    teacher_period = metrics.periodicity(
+        teacher.motor.T, start=metrics.analysis_start(n), convention=protocol.period
+    ).period
     row, traces = pair_measures(
-        run, teacher.period_frames, spec_c.filter.decay, spec.params["d_window"], protocol.gamma
+        run,
+        teacher_period,
+        spec_c.filter.decay,
+        spec.params["d_window"],
+        protocol.gamma,
+        protocol.period,
     )
     row.update(
         {

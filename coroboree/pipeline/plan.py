@@ -10,12 +10,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from coroboree import schemas
 from coroboree.errors import CoroError
 from coroboree.pipeline import evolution as evo
 from coroboree.pipeline.freerun import FreeRuns, FreeRunSettings, free_runs, free_spec
 from coroboree.pipeline.pairs import pair_spec, sweep_spec
 from coroboree.robots import Robot, robot_from_genes, robots_in_store
+from coroboree.seeds import derive_seed
 from coroboree.social import ProtocolParams
 from coroboree.store import JobSpec, Store
 
@@ -77,10 +80,17 @@ def free_settings(cfg: Any) -> FreeRunSettings:
     return FreeRunSettings(seconds=cfg.protocol.seconds, drive=cfg.protocol.drive)
 
 
-def free_specs(cfg: Any, robots: list[Robot]) -> dict[str, JobSpec]:
-    """The record-free job of every robot (by id), on the config's bodies."""
+def free_specs(cfg: Any, robots: list[Robot], teachers: bool = False) -> dict[str, JobSpec]:
+    """The record-free job of every robot (by id), on the config's bodies (or, for
+    ``teachers``, on the teachers' bodies: the same unless ``teacher_bodies_from`` is set)."""
     settings = free_settings(cfg)
-    return {r.robot_id: free_spec(r, settings, cfg.body(r.morphology)) for r in robots}
+    body = cfg.teacher_body if teachers else cfg.body
+    return {r.robot_id: free_spec(r, settings, body(r.morphology)) for r in robots}
+
+
+def split_bodies(cfg: Any) -> bool:
+    """Whether teachers and learners run on different bodies (an ablation)."""
+    return bool(cfg.teacher_bodies_from)
 
 
 def protocol_for(cfg: Any, gamma: float) -> ProtocolParams:
@@ -88,10 +98,66 @@ def protocol_for(cfg: Any, gamma: float) -> ProtocolParams:
     p = cfg.protocol
     try:
         return ProtocolParams(
-            n_frames=p.n_frames, gamma=gamma, homeostasis=p.homeostasis, drive=p.drive
+            n_frames=p.n_frames,
+            gamma=gamma,
+            homeostasis=p.homeostasis,
+            drive=p.drive,
+            stage_seeds=p.stage_seeds,
+            period=p.period,
         )
     except ValueError as exc:
         raise CoroError(str(exc)) from None
+
+
+def study_index(robot: Robot) -> int | None:
+    """A study robot's place in the study's list of 36 (quadrupeds 0–17, hexapods 18–35)."""
+    if robot.origin != "legacy":
+        return None
+    morph, _, number = robot.robot_id.partition("_")
+    if morph not in ("quad", "hex") or not number.isdigit():
+        return None
+    return int(number) + (18 if morph == "hex" else 0)
+
+
+def stage_seed(cfg: Any, teacher: Robot, learner: Robot, keys: tuple[str, str]) -> int | None:
+    """The seed of a pair's sync, weight-learning and self-sync stages (None: the learner's own).
+
+    With ``stage_seeds = "pair"``: the authors' 333 + 36·teacher + 2·learner for two of the
+    study's robots (their indices in its list); for other robots a seed derived from the
+    two free-run keys.
+    """
+    if cfg.protocol.stage_seeds != "pair":
+        return None
+    ti, li = study_index(teacher), study_index(learner)
+    if ti is not None and li is not None:
+        return 333 + 36 * ti + 2 * li
+    return derive_seed(0, "stages", *keys)
+
+
+def teacher_keep(cfg: Any, store: Store, teachers: FreeRuns) -> dict[str, float] | None:
+    """Per morphology the probability of keeping a teacher's step event (``teacher_signal =
+    "thinned"``): the study's median mean input of that morphology's kept teachers over ours
+    (capped at 1), or None for the signals as recorded."""
+    if cfg.protocol.teacher_signal != "thinned":
+        return None
+    from coroboree.pipeline.legacy_import import study_robot_ids, study_teacher_inputs
+
+    published, kept = study_teacher_inputs(store), study_robot_ids(store)
+    if published is None or kept is None:
+        raise CoroError(
+            "thinned teacher signals are fitted to the study's mean inputs: "
+            f"its published data is not in the store {store.root} (run 'coro import-legacy')"
+        )
+    out = {}
+    for morph in sorted({r.morphology for r in teachers.kept}):
+        study = [published[r] for r in kept if r.startswith(morph + "_")]
+        ours = [
+            teachers.summaries[r.robot_id]["mean_input"]
+            for r in teachers.kept
+            if r.morphology == morph
+        ]
+        out[morph] = float(min(1.0, np.median(study) / np.median(ours)))
+    return out
 
 
 @dataclass(frozen=True)
@@ -102,22 +168,49 @@ class PairJobSpec:
     label: str
 
 
-def pair_specs(cfg: Any, free: FreeRuns, gamma: float) -> list[PairJobSpec]:
-    """Every teacher × learner pair of the robots that step (teacher ≠ learner), in order."""
+def kept_pair_robots(teachers: FreeRuns, learners: FreeRuns) -> list[Robot]:
+    """The robots of a sweep: those that step as teachers and whose free run as learners is done."""
+    return [r for r in teachers.kept if r.robot_id in learners.summaries]
+
+
+def pair_specs(
+    cfg: Any,
+    teachers: FreeRuns,
+    gamma: float,
+    learners: FreeRuns | None = None,
+    keep: dict[str, float] | None = None,
+) -> list[PairJobSpec]:
+    """Every teacher × learner pair of the robots that step (teacher ≠ learner), in order.
+
+    learners: the learners' free runs when they differ from the teachers'; keep: the
+    thinning probability per teacher morphology (``teacher_keep``).
+    """
+    learners = learners or teachers
     protocol = protocol_for(cfg, gamma)
-    kept = free.kept
+    kept = kept_pair_robots(teachers, learners)
     out = []
     for t in kept:
         for learner in kept:
             if t.robot_id == learner.robot_id:
                 continue
+            keys = (teachers.keys[t.robot_id], learners.keys[learner.robot_id])
+            signal = (
+                {"rule": "as-recorded"}
+                if keep is None
+                else {
+                    "rule": "thinned",
+                    "keep": keep[t.morphology],
+                }
+            )
             spec = pair_spec(
                 t.robot_id,
-                free.keys[t.robot_id],
+                keys[0],
                 learner.robot_id,
-                free.keys[learner.robot_id],
+                keys[1],
                 protocol,
                 cfg.protocol.d_window,
+                stage_seed=stage_seed(cfg, t, learner, keys),
+                teacher_signal=signal,
             )
             out.append(PairJobSpec(spec, f"{t.robot_id}->{learner.robot_id}"))
     return out
@@ -128,6 +221,7 @@ def sweep_for(cfg: Any, gamma: float, pairs: list[PairJobSpec]) -> JobSpec:
     settings = {
         "protocol": pairs[0].spec.params["protocol"],
         "d_window": cfg.protocol.d_window,
+        "teacher_signal": cfg.protocol.teacher_signal,
     }
     return sweep_spec(gamma, [p.spec.key for p in pairs], settings)
 
@@ -141,9 +235,28 @@ class Stage:
     note: str = ""
 
 
+def calibration_stage(cfg: Any, store: Store) -> Stage | None:
+    """The config's calibrate jobs (``coro calibrate``), when it has a calibration space."""
+    from coroboree.pipeline import calibration as cal
+
+    if not any(cfg.calibration.space(m) for m in cal.MORPHS):
+        return None
+    robots = list(store.iter_records(schemas.LEGACY_ROBOTS.name))
+    study = list(store.iter_records(schemas.STUDY_FREE_RUNS.name))
+    if not robots or not study:
+        return Stage("calibrate", (), "known once the study's data is imported (coro calibrate)")
+    chain = cal.calibration_chain(cfg, store, robots[0].key, study[0].key)
+    total = len(cfg.calibration.order) * cfg.calibration.rounds
+    note = "" if len(chain) == total else f"{total - len(chain)} more known once these are done"
+    return Stage("calibrate", tuple(chain), note)
+
+
 def stages(cfg: Any, store: Store) -> list[Stage]:
     """Every stage of the config's pipeline with the jobs the store lets be known."""
     out: list[Stage] = []
+    calibration = calibration_stage(cfg, store)
+    if calibration is not None:
+        out.append(calibration)
     robots: list[Robot] | None
     if cfg.robots.source == "evolved":
         plan = evolution_plan(cfg, store)
@@ -158,6 +271,11 @@ def stages(cfg: Any, store: Store) -> list[Stage]:
         robots = evolved_robots(cfg, store)
     else:
         robots = robots_in_store(store, (schemas.LEGACY_ROBOTS.name,)) or None
+        if robots is not None and cfg.robots.source == "study":
+            from coroboree.pipeline.legacy_import import study_robot_ids
+
+            kept = set(study_robot_ids(store) or ())
+            robots = [r for r in robots if r.robot_id in kept] or None
         imported = tuple(rec_spec(r) for r in store.iter_records(schemas.LEGACY_ROBOTS.name))
         note = "" if imported else "not imported yet (coro import-legacy)"
         out.append(Stage("import-legacy", imported, note))
@@ -166,13 +284,17 @@ def stages(cfg: Any, store: Store) -> list[Stage]:
             out.append(Stage(name, (), "known once the robots are"))
         return out
     specs = free_specs(cfg, robots)
-    out.append(Stage("record-free", tuple(specs.values())))
-    free = free_runs(store, robots, specs)
-    if not free.complete:
+    teacher_specs = free_specs(cfg, robots, teachers=True) if split_bodies(cfg) else specs
+    both = {s.key: s for s in (*specs.values(), *teacher_specs.values())}
+    out.append(Stage("record-free", tuple(both.values())))
+    learners = free_runs(store, robots, specs)
+    teachers = free_runs(store, robots, teacher_specs) if split_bodies(cfg) else learners
+    if not (learners.complete and teachers.complete):
         out.append(Stage("pairs", (), "known once every free run is done"))
         return out
+    keep = teacher_keep(cfg, store, teachers)
     for gamma in cfg.protocol.gammas:
-        pairs = pair_specs(cfg, free, gamma)
+        pairs = pair_specs(cfg, teachers, gamma, learners, keep)
         out.append(Stage(f"pairs Γ={gamma:g}", tuple(p.spec for p in pairs)))
         if pairs:
             out.append(Stage(f"pair-sweep Γ={gamma:g}", (sweep_for(cfg, gamma, pairs),)))

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from coroboree import analysis, schemas, study
-from coroboree.report import figures
+from coroboree.report import figures, replication
 from coroboree.report.labels import FOOTNOTES, KIND_LABELS, STAT_LABELS, fmt_stat
 from coroboree.report.pairplot import plot_pair
 from coroboree.report.template import esc, figure_html, page, skipped_html
@@ -39,10 +39,28 @@ class Sweep:
     gamma: float
     stats: dict[str, Any] | None
     notes: list[str] = field(default_factory=list)
+    robots: str = ""  # which robots, in words
+    study_robots: bool = False  # over the study's own robots
+
+    @property
+    def legacy(self) -> bool:
+        return self.rec.kind == schemas.LEGACY_PAIRS.name
+
+    @property
+    def config(self) -> str:
+        """The config that made an our sweep (from its done-record), or ''."""
+        return str(self.rec.done.get("info", {}).get("config", ""))
+
+    @property
+    def series(self) -> str:
+        """What the sweep is, across Γ: the study's data, or ours by config."""
+        if self.legacy:
+            return KIND_LABELS[self.rec.kind]
+        return f"ours: {self.config}" if self.config else KIND_LABELS.get(self.rec.kind, "ours")
 
     @property
     def label(self) -> str:
-        return f"{KIND_LABELS.get(self.rec.kind, self.rec.kind)}, Γ = {self.gamma:g} s⁻¹"
+        return f"{self.series}, Γ = {self.gamma:g} s⁻¹"
 
     @property
     def anchor(self) -> str:
@@ -71,7 +89,12 @@ def store_sweeps(store: Store) -> tuple[list[Sweep], list[str]]:
                 sweep.notes.append(f"statistics not computed: {type(exc).__name__}: {exc}")
             sweeps.append(sweep)
     order = {k: i for i, k in enumerate(SWEEP_KINDS)}
-    sweeps.sort(key=lambda s: (order.get(s.rec.kind, 99), s.gamma, s.rec.key))
+    sweeps.sort(key=lambda s: (order.get(s.rec.kind, 99), s.config, s.gamma, s.rec.key))
+    legacy = [s for s in sweeps if s.legacy and np.isclose(s.gamma, PAPER_GAMMA)]
+    study_ids = analysis.kept_robots(legacy[0].pairs) if legacy else None
+    for sw in sweeps:
+        sw.robots = replication.robot_set_label(sw.pairs, study_ids)
+        sw.study_robots = sw.legacy or replication.over_study_robots(sw.pairs, study_ids)
     return sweeps, notes
 
 
@@ -170,6 +193,8 @@ def _summary(sweep: Sweep, kept: pd.DataFrame) -> str:
         )
     items = [
         ("job", f"<code>{esc(sweep.rec.kind)}</code> <code>{esc(sweep.rec.key[:16])}</code>"),
+        ("config", esc(sweep.config or ("the study's published data" if sweep.legacy else "–"))),
+        ("robots", esc(sweep.robots)),
         ("settings", esc(settings or "–")),
         ("robots in the table", f"{len(robots)}"),
         (
@@ -325,16 +350,21 @@ def sweep_section(store: Store, sweep: Sweep, traces: list[JobRecord], render: R
     return "".join(parts)
 
 
-def stats_table(gamma: float, sweeps: list[Sweep]) -> str:
-    """The statistics at one Γ: what the paper prints, the study's published data, ours."""
+def stats_table(gamma: float, sweeps: list[Sweep], paper_column: bool = True) -> str:
+    """The statistics at one Γ: what the paper prints (with ``paper_column``), the study's
+    published data, ours (one column per sweep, named by config and robot set)."""
     paper = np.isclose(gamma, PAPER_GAMMA)
-    heads = ["statistic", "paper prints" + ("" if paper else " (Γ = 10 only)")]
+    heads = ["statistic"]
+    if paper_column:
+        heads.append("paper prints" + ("" if paper else " (Γ = 10 only)"))
     for s in sweeps:
-        who = "study's published data" if s.rec.kind == schemas.LEGACY_PAIRS.name else "ours"
-        heads.append(f"{who}<br><code>{esc(s.rec.kind)} {esc(s.rec.key[:8])}</code>")
-    if not any(s.rec.kind == schemas.LEGACY_PAIRS.name for s in sweeps):
+        who = "study's published data" if s.legacy else esc(s.series)
+        heads.append(
+            f"{who}<br><small>{esc(s.robots)}</small><br><code>{esc(s.rec.key[:8])}</code>"
+        )
+    if paper_column and not any(s.legacy for s in sweeps):
         heads.append("study's published data")
-    if not any(s.rec.kind != schemas.LEGACY_PAIRS.name for s in sweeps):
+    if not any(not s.legacy for s in sweeps):
         heads.append("ours")
     rows = []
     for key in analysis.STAT_KEYS:
@@ -342,8 +372,10 @@ def stats_table(gamma: float, sweeps: list[Sweep]) -> str:
         label = esc(STAT_LABELS.get(key, key))
         if mark:
             label += f' <sup><a href="#note-{mark}">{mark}</a></sup>'
-        printed = study.PAPER_PRINTED.get(key) if paper else None
-        cells = [label, esc(printed[1]) if printed else "–"]
+        cells = [label]
+        if paper_column:
+            printed = study.PAPER_PRINTED.get(key) if paper else None
+            cells.append(esc(printed[1]) if printed else "–")
         cells += [esc(fmt_stat(key, s.stats)) for s in sweeps]
         cells += ["not in the store"] * (len(heads) - len(cells))
         rows.append(
@@ -353,6 +385,123 @@ def stats_table(gamma: float, sweeps: list[Sweep]) -> str:
         )
     head = "".join(f"<th>{h}</th>" for h in heads)
     return f'<table class="stats"><tr>{head}</tr>{"".join(rows)}</table>'
+
+
+TREND_KEYS = (
+    "n_robots",
+    "feedback_ran",
+    "sync_success",
+    "learn_success",
+    "learn_success_ran",
+    "median_stability_sync",
+    "median_stability_learned",
+    "mannwhitney_p",
+)
+
+
+def gamma_trend_table(sweeps: list[Sweep]) -> str:
+    """The headline numbers of every sweep over the study's robots side by side, one column
+    per (sweep series, Γ): the study, our bodies, the calibrated ones, … — and the Γ trend."""
+    cols = sorted(
+        (s for s in sweeps if s.study_robots and s.stats is not None),
+        key=lambda s: (not s.legacy, s.series, s.gamma),
+    )
+    if len({s.series for s in cols}) < 2 and len(cols) < 3:
+        return ""
+    heads = "".join(f"<th>{esc(s.series)}<br>Γ = {s.gamma:g}</th>" for s in cols)
+    rows = []
+    for key in TREND_KEYS:
+        cells = "".join(f"<td class=num>{esc(fmt_stat(key, s.stats))}</td>" for s in cols)
+        rows.append(f"<tr><td>{esc(STAT_LABELS.get(key, key))}</td>{cells}</tr>")
+    return (
+        "<h3>Headline: every sweep over the study's robots</h3>"
+        '<p class="foot">One column per sweep: the study\'s published data, then ours by config '
+        "(its bodies and conventions) and Γ.</p>"
+        f'<table class="stats"><tr><th>statistic</th>{heads}</tr>{"".join(rows)}</table>'
+    )
+
+
+def replication_section(sweeps: list[Sweep], render: Renderer) -> str:
+    """ECDFs and KS distances of the published measures, per-robot scatter plots and Spearman,
+    for every sweep of ours over the study's robots at Γ = 10."""
+    legacy = [s for s in sweeps if s.legacy and np.isclose(s.gamma, PAPER_GAMMA)]
+    ours = [
+        s for s in sweeps if not s.legacy and s.study_robots and np.isclose(s.gamma, PAPER_GAMMA)
+    ]
+    parts = ['<h2 id="replication">Replication: our sweeps over the study\'s robots</h2>']
+    if not legacy or not ours:
+        why = (
+            "the study's published data is not in the store"
+            if not legacy
+            else (
+                "no sweep of ours over the study's robots at Γ = 10 (coro pairs configs/study.toml)"
+            )
+        )
+        return "".join(parts) + f'<div class="skipped">Not shown: {esc(why)}.</div>'
+    study_df = legacy[0].pairs
+    parts.append(
+        "<p>Each of our sweeps over the study's robots against the study's own Γ = 10 tables: "
+        "per published per-pair measure, the Kolmogorov–Smirnov distance between the two "
+        "distributions (0: the same; 1: disjoint), over the pairs each analysis keeps; per robot, "
+        "Spearman's ρ of ours against the study's. Heights are in the study's own units, so only "
+        "their ranks are compared.</p>"
+    )
+    ks = {s.rec.key: replication.ks_rows(s.pairs, study_df) for s in ours}
+    heads = "".join(f"<th>{esc(s.series)}<br><code>{esc(s.rec.key[:8])}</code></th>" for s in ours)
+    rows = []
+    for i, label in enumerate(replication.MEASURES.values()):
+        cells = [
+            esc(label),
+            f"{ks[ours[0].rec.key][i]['median_study']:.4g}"
+            if ks[ours[0].rec.key][i]["median_study"] is not None
+            else "–",
+        ]
+        for s in ours:
+            r = ks[s.rec.key][i]
+            cells.append(
+                "–" if r["ks"] is None else f"{r['ks']:.2f} (median {r['median_ours']:.4g})"
+            )
+        rows.append(
+            "<tr>"
+            + "".join(f"<td{'' if j == 0 else ' class=num'}>{c}</td>" for j, c in enumerate(cells))
+            + "</tr>"
+        )
+    medians = []
+    for s in ours:
+        v = [r["ks"] for r in ks[s.rec.key] if r["ks"] is not None]
+        medians.append(f"{np.median(v):.2f}" if v else "–")
+    rows.append(
+        "<tr><td><b>median KS</b></td><td class=num></td>"
+        + "".join(f"<td class=num><b>{m}</b></td>" for m in medians)
+        + "</tr>"
+    )
+    parts.append(
+        f'<table class="stats"><tr><th>measure</th><th>the study\'s median</th>{heads}</tr>{"".join(rows)}</table>'
+    )
+    for s in ours:
+        base = f"replication-{s.rec.key[:8]}"
+        parts.append(f"<h3>{esc(s.series)} against the study</h3>")
+        parts.append(
+            render(
+                f"{base}-ecdf",
+                f"ECDFs of the published measures: {s.series} and the study",
+                "Each panel one measure over the kept pairs: the study's (grey) and ours (green); "
+                "distances on log axes (values below 10<sup>−5</sup> drawn at it); the KS "
+                "distance in the title.",
+                lambda p, s=s: replication.plot_ecdfs(s.pairs, study_df, p, s.series),
+            )
+        )
+        parts.append(
+            render(
+                f"{base}-robots",
+                f"Per robot: {s.series} against the study",
+                "Each point a robot (brown quadrupeds, blue hexapods): its mean input as a "
+                "teacher, its median sync stability as a teacher and as a learner, its free "
+                "period and (as ranks) its free height; Spearman's ρ per morphology in the title.",
+                lambda p, s=s: replication.plot_robots(s.pairs, study_df, p, s.series),
+            )
+        )
+    return "".join(parts)
 
 
 def build_report(store: Store, out_dir: Path) -> Path:
@@ -374,7 +523,31 @@ def build_report(store: Store, out_dir: Path) -> Path:
         )
     for g in gammas:
         at = [s for s in sweeps if s.gamma == g]
-        stats_html.append(f"<h3>Γ = {g:g} s⁻¹</h3>{stats_table(g, at)}")
+        study_set = [s for s in at if s.study_robots]
+        others = [s for s in at if not s.study_robots]
+        if study_set:
+            published = any(s.legacy for s in study_set)
+            note = (
+                ""
+                if published
+                else (
+                    '<p class="foot">The study published its pair tables for Γ = 10 s⁻¹ only.</p>'
+                )
+            )
+            stats_html.append(
+                f"<h3>Γ = {g:g} s⁻¹, the study's robots</h3>{note}"
+                f"{stats_table(g, study_set, paper_column=published)}"
+            )
+        if others:
+            stats_html.append(
+                f"<h3>Γ = {g:g} s⁻¹, other robots</h3>"
+                '<p class="foot">Sweeps over other robots than the study\'s: what the paper prints '
+                "is not beside them, as it is about other robots.</p>"
+                f"{stats_table(g, others, paper_column=False)}"
+            )
+    trend = gamma_trend_table(sweeps)
+    if trend:
+        stats_html.append(trend)
     stats_html.append(
         '<p class="foot">Rates use the correct denominators (n·(n−1) pairs). The paper\'s column '
         "quotes what it prints, for Γ = 10 s⁻¹.</p>"
@@ -382,14 +555,15 @@ def build_report(store: Store, out_dir: Path) -> Path:
         f'<p class="foot" id="note-b"><sup>b</sup> {esc(study.WITHIN_LABEL_NOTE)}</p>'
     )
     body += stats_html
+    if any(s.study_robots and not s.legacy for s in sweeps):
+        toc.append(("replication", "Replication: our sweeps over the study's robots"))
+        body.append(replication_section(sweeps, render))
 
     toc.append(("gamma", "Fig. 6B: dependence on Γ"))
     series: dict[str, list[tuple[float, dict[str, Any]]]] = {}
     for s in sweeps:
         if s.stats is not None:
-            series.setdefault(KIND_LABELS.get(s.rec.kind, s.rec.kind), []).append(
-                (s.gamma, s.stats)
-            )
+            series.setdefault(s.series, []).append((s.gamma, s.stats))
     for label, points in series.items():
         seen: dict[float, dict[str, Any]] = {}
         for g, st in points:

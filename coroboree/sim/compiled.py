@@ -4,7 +4,7 @@
 For a :class:`~coroboree.bodies.mujoco_body.MujocoBody` and the numba
 controller it hands the whole episode to :func:`_mujoco_episode`, which calls,
 frame by frame, the same kernels the readable loop reaches through its
-objects — ``bodies.kernels.observe``, ``detect_steps`` and ``unstable``,
+objects — ``bodies.kernels.observe`` and ``unstable``, ``bodies.sensor.sense``,
 ``control.lif.lif_frame`` (the learning feedback), ``control.fast.frame``
 (the controller) — and MuJoCo's C ``mj_step`` through ctypes. Nothing is
 re-implemented here; ``tests/unit/test_bodies.py`` checks that both loops
@@ -22,6 +22,7 @@ import numpy as np
 from numba import njit
 
 from coroboree.bodies import kernels
+from coroboree.bodies.sensor import sense
 from coroboree.control import fast
 from coroboree.control.lif import idle_arrays, lif_frame
 
@@ -50,33 +51,48 @@ def mj_step_function() -> ctypes._CFuncPtr | None:
 
 @njit(cache=True)
 def _mujoco_episode(
-    step, b, params, s, drive, direction, ramp_frames, u, use_lif, debounce, lif, lif_c, out
+    step, b, params, s, drive, direction, ramp_frames, u, use_lif, sensor, uniforms, lif, lif_c, out
 ):
     """Run the whole episode; returns the first unstable frame, or −1.
 
     b: MujocoArrays; params: ControllerArrays.kernel_args(); s: ControllerState;
-    lif, lif_c: LIFArrays and LIFConstants (used when ``use_lif``); out: the
-    record arrays (events, contacts, motor_re, motor_im, filter_out, actions, state).
+    sensor: SensorConstants, uniforms (N, m) its numbers; lif, lif_c: LIFArrays
+    and LIFConstants (used when ``use_lif``); out: the record arrays (events,
+    contacts, motor_re, motor_im, filter_out, actions, state).
     """
     ev_out, ct_out, motor_re, motor_im, fout_out, act_out, state_out = out
     n = drive.shape[0]
     m = s.x.shape[0]
-    obs = np.zeros(6 + m)
+    obs = np.zeros(6 + 2 * m)
+    acc = np.zeros(2 * m)
     off = np.zeros(m, dtype=np.int64)
+    pending = np.zeros(m, dtype=np.int64)
+    contacts = np.zeros(m, dtype=np.bool_)
     events = np.zeros(m, dtype=np.bool_)
     ui = np.zeros(2)
     for t in range(n):
-        kernels.observe(b.qpos, b.qpos_adr, b.sensordata, b.touch_adr, obs)
+        kernels.observe(
+            b.qpos,
+            b.qpos_adr,
+            b.sensordata,
+            b.touch_adr,
+            b.site_xpos,
+            b.foot_site,
+            b.foot_radius,
+            obs,
+        )
+        if b.substep and t > 0:
+            for i in range(2 * m):
+                obs[6 + i] = acc[i]
         state_out[t, 0] = obs[2]
         state_out[t, 1] = obs[0]
         state_out[t, 2] = obs[1]
         state_out[t, 3] = obs[3]
         state_out[t, 4] = obs[4]
         state_out[t, 5] = obs[5]
-        contacts = obs[6:]
-        kernels.detect_steps(contacts, off, debounce, events)
+        sense(obs[6 : 6 + m], obs[6 + m :], sensor, off, pending, uniforms[t], contacts, events)
         for i in range(m):
-            ct_out[t, i] = contacts[i] > 0.5
+            ct_out[t, i] = contacts[i]
             ev_out[t, i] = events[i]
         if use_lif:
             lif_frame(t, n, events, lif, lif_c, ui)
@@ -106,8 +122,15 @@ def _mujoco_episode(
         for j in range(s.actions.shape[0]):
             b.ctrl[j] = s.actions[j]
             act_out[t, j] = s.actions[j]
+        for i in range(m):
+            acc[i] = 0.0
+            acc[m + i] = np.inf
         for _ in range(b.n_substeps):
             step(b.model_ptr, b.data_ptr)
+            if b.substep:
+                kernels.accumulate(
+                    b.sensordata, b.touch_adr, b.site_xpos, b.foot_site, b.foot_radius, acc
+                )
         if kernels.unstable(b.qpos, b.qvel, b.qpos_adr, b.warnings, b.bad_warnings):
             return t
         for i in range(m):
@@ -117,12 +140,13 @@ def _mujoco_episode(
     return _NO_FAILURE
 
 
-def run_compiled(controller, body, u, drive, direction, ramp_frames, lif, out) -> int:
+def run_compiled(controller, body, u, drive, direction, ramp_frames, lif, uniforms, out) -> int:
     """Run one episode in the compiled loop; fills ``out`` and returns the failure frame (−1: none).
 
     controller: a numba-backend Controller already reset; body: a MujocoBody
     already reset; u (N, 2) filter input (overwritten when ``lif`` runs);
-    lif: a LIFFeedback or None; out: the episode's record arrays.
+    lif: a LIFFeedback or None; uniforms (N, m): the step sensor's numbers;
+    out: the episode's record arrays.
     """
     step = mj_step_function()
     if step is None:
@@ -151,7 +175,8 @@ def run_compiled(controller, body, u, drive, direction, ramp_frames, lif, out) -
             int(ramp_frames),
             u,
             lif is not None,
-            int(body.debounce_frames),
+            body.sensor.constants(),
+            np.ascontiguousarray(uniforms, dtype=np.float64),
             lif_arrays,
             lif_consts,
             records,

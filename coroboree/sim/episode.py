@@ -13,20 +13,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coroboree.bodies import kernels
 from coroboree.bodies.base import (
-    CONTACTS,
     FRONT_TILT,
     HEADING,
     HEIGHT,
     POS_X,
     POS_Y,
+    READINGS,
     SIDE_TILT,
     Body,
 )
+from coroboree.bodies.sensor import StepSensor, sense
 from coroboree.control.controller import Controller
 from coroboree.control.params import BURN_IN_SUBSTEPS, FRAME_SECONDS, NEURON_DT
 from coroboree.errors import CoroError
+from coroboree.seeds import derive_seed
 
 Feedback = Callable[[int, np.ndarray], tuple[float, float]]
 
@@ -36,30 +37,36 @@ class SimulationError(CoroError):
 
 
 class StepDetector:
-    """Swing-to-stance transitions from a per-foot contact signal.
+    """Step events of every foot, frame by frame, by a body's step sensor.
 
-    A step event of foot i at frame t: the foot is in contact at t and was out
-    of contact for at least ``debounce`` frames before (t−debounce … t−1).
-    With debounce 1 this is the plain contact onset; larger values keep
-    contact chatter (a foot bouncing off the ground for fewer frames) from
-    counting as extra steps. Feet count as in contact before the first frame,
-    so a foot already down at the start does not step.
+    ``update(readings, heights, t)`` takes one frame's touch readings (N) and
+    foot heights (m) and returns the frame's events (the rules of
+    :mod:`coroboree.bodies.sensor`); ``contacts`` holds the frame's contact
+    flags. Feet count as in contact before the first frame, so a foot
+    already down at the start does not step. ``uniforms`` (N, m): the
+    episode's uniform numbers of a lossy sensor.
     """
 
-    def __init__(self, n_feet: int, debounce: int = 1) -> None:
-        if debounce < 1:
-            raise ValueError(f"debounce must be at least 1 frame, got {debounce}")
-        self.debounce = debounce
+    def __init__(self, n_feet: int, sensor: StepSensor, uniforms: np.ndarray | None = None) -> None:
+        self.sensor = sensor
+        self._c = sensor.constants()
+        self._u = np.zeros((1, n_feet)) if uniforms is None else uniforms
         self._off = np.zeros(n_feet, dtype=np.int64)
+        self._pending = np.zeros(n_feet, dtype=np.int64)
+        self.contacts = np.zeros(n_feet, dtype=bool)
         self.events = np.zeros(n_feet, dtype=bool)
 
-    def reset(self) -> None:
-        self._off[:] = 0
-
-    def update(self, contacts: np.ndarray) -> np.ndarray:
-        """Feed one frame of contacts (> 0.5 = in contact); returns this frame's events."""
-        kernels.detect_steps(
-            np.asarray(contacts, dtype=np.float64), self._off, self.debounce, self.events
+    def update(self, readings: np.ndarray, heights: np.ndarray, t: int = 0) -> np.ndarray:
+        """Feed one frame; returns this frame's events."""
+        sense(
+            np.asarray(readings, dtype=np.float64),
+            np.asarray(heights, dtype=np.float64),
+            self._c,
+            self._off,
+            self._pending,
+            self._u[min(t, len(self._u) - 1)],
+            self.contacts,
+            self.events,
         )
         return self.events
 
@@ -162,7 +169,8 @@ def run_episode(
     the morphology's forward value). inputs: the filter input per frame,
     (N,) — the second substep gets it decayed by (1 − γ·dt) — or (N, 2);
     feedback: instead, a callable (t, step events) → (u0, u1). The
-    controller restarts from ``seed`` with a burn-in at the first drive value.
+    controller restarts from ``seed`` with a burn-in at the first drive value;
+    a lossy step sensor draws its numbers from ``derive_seed(seed, "step-sensor")``.
     engine: "python" (the readable loop), "compiled" (MuJoCo bodies only) or
     "auto" (compiled where supported). Raises SimulationError naming
     ``label`` and the frame if the physics goes unstable.
@@ -197,6 +205,7 @@ def run_episode(
         )
     controller.reset(seed, float(drive_s[0]), burn_in)
     body.reset()
+    uniforms = body.sensor.uniforms(n, m, derive_seed(seed, "step-sensor"))
     out = {
         "events": np.zeros((n, m), dtype=np.bool_),
         "contacts": np.zeros((n, m), dtype=np.bool_),
@@ -209,9 +218,13 @@ def run_episode(
     if compiled:
         from coroboree.sim.compiled import run_compiled
 
-        failed = run_compiled(controller, body, u, drive_s, dir_s, ramp_frames, feedback, out)
+        failed = run_compiled(
+            controller, body, u, drive_s, dir_s, ramp_frames, feedback, uniforms, out
+        )
     else:
-        failed = _python_loop(controller, body, u, drive_s, dir_s, ramp_frames, feedback, out)
+        failed = _python_loop(
+            controller, body, u, drive_s, dir_s, ramp_frames, feedback, uniforms, out
+        )
     if failed >= 0:
         raise SimulationError(
             f"{label}: simulation unstable at frame {failed} (NaN state, MuJoCo reset or body below the floor)"
@@ -241,17 +254,18 @@ def _python_loop(
     direction: np.ndarray,
     ramp_frames: int,
     feedback: Feedback | None,
+    uniforms: np.ndarray,
     out: dict[str, np.ndarray],
 ) -> int:
     """The readable loop; fills ``out`` and returns the first unstable frame, or −1."""
     n, m = len(drive), body.n_limbs
-    detector = StepDetector(m, body.debounce_frames)
+    detector = StepDetector(m, body.sensor, uniforms)
     obs = np.zeros(body.obs_size)
     for t in range(n):
         body.read(obs)
-        ev = detector.update(obs[CONTACTS:])
+        ev = detector.update(obs[READINGS : READINGS + m], obs[READINGS + m :], t)
         out["events"][t] = ev
-        out["contacts"][t] = obs[CONTACTS:] > 0.5
+        out["contacts"][t] = detector.contacts
         out["state"][t] = (
             obs[HEIGHT],
             obs[SIDE_TILT],

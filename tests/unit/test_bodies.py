@@ -56,7 +56,7 @@ def stepping_spec(morph: str):
 def test_model_layout(morph, m):
     body = MujocoBody(morph)
     assert body.n_limbs == m and body.model.nu == 3 * m and body.n_substeps == 3
-    assert len(body.touch_adr) == m and body.obs_size == 6 + m
+    assert len(body.touch_adr) == m and body.obs_size == 6 + 2 * m
     assert body.standing_height > 0.05
 
 

@@ -182,8 +182,9 @@ def test_statistics_table_shows_the_computed_numbers(synthetic):
                 assert fmt_stat(key, s) in html, (gamma, key, fmt_stat(key, s))
         assert f"{100 * s['sync_success']:.1f} % ({s['sync_success_count']}/12)" in html
         assert f"({s['learn_success_count']}/11)" in html
-    assert "43.5 % of pairs (§4)" in html  # the paper's printed value at Γ = 10 …
-    assert "432/992" in html  # … with the denominator note
+    # these robots are not the study's: what the paper prints is not beside them
+    assert "43.5 % of pairs (§4)" not in html and "other robots" in html
+    assert "432/992" in html  # the denominator note
     assert "within-teacher 0.176" in html  # and the within-label note
 
 
