@@ -222,54 +222,59 @@ class CandidateTask:
 
 
 def run_candidate(task: CandidateTask) -> dict[str, RobotRun]:
-    """Every robot of the task freely on its body; a robot whose physics fails counts as fallen."""
-    from coroboree.gaits import steps_per_cycle
+    """Every robot of the task freely on its body, its seeds combined (``combine``); a robot
+    whose physics fails counts as fallen."""
     from coroboree.robots import Robot, assemble
     from coroboree.sim.episode import SimulationError, run_episode
 
-    frame_decays = [metrics.frame_decay(g) for g in task.decays]
     out = {}
     for rid, morph, cpg_body, filt in task.robots:
         robot = Robot(rid, morph, cpg_body, filt, "legacy")
         ctl, body = assemble(robot, task.body)
-        own = metrics.frame_decay(robot.spec().filter.decay)
-        inputs, periods, heights, forwards, travels, spc, fell = [], [], [], [], [], [], False
-        first = None
+        own = robot.spec().filter.decay
+        runs, failed = [], False
         for seed in task.seeds[rid]:
             try:
                 traj = run_episode(ctl, body, task.n_frames, seed=int(seed), drive=task.drive)
             except SimulationError:
-                fell = True
+                failed = True
                 continue
-            n = traj.n_frames
-            start = metrics.analysis_start(n)
-            z = traj.impulses()
-            inputs.append(float(np.mean([np.mean(metrics.lowpass(z, f)) for f in frame_decays])))
-            per = metrics.periodicity(traj.motor.T, start=start, convention="authors")
-            periods.append(per.period)
-            heights.append(float(np.mean(traj.height)))
-            forwards.append(traj.travel()[0])
-            travels.append(float(np.hypot(traj.x[-1] - traj.x[0], traj.y[-1] - traj.y[0])))
-            spc.append(steps_per_cycle(traj, per.period, start))
-            fell |= bool(np.min(traj.height[start:]) < 0.5)
-            if first is None:
-                first = (z, metrics.lowpass(z, own))
-        if first is None:
-            zeros = np.zeros(task.n_frames)
-            first = (zeros, zeros)
-        out[rid] = RobotRun(
-            rid,
-            float(np.mean(inputs)) if inputs else 0.0,
-            int(np.median(periods)) if periods else 0,
-            float(np.mean(heights)) if heights else 0.0,
-            float(np.mean(forwards)) if forwards else 0.0,
-            float(np.mean(travels)) if travels else 0.0,
-            fell,
-            float(np.mean(spc)) if spc else 0.0,
-            first[0],
-            first[1],
-        )
+            travel = float(np.hypot(traj.x[-1] - traj.x[0], traj.y[-1] - traj.y[0]))
+            runs.append(
+                robot_run(
+                    rid,
+                    traj.impulses(),
+                    traj.motor,
+                    traj.height,
+                    traj.travel()[0],
+                    travel,
+                    own,
+                    task.decays,
+                    traj.events,
+                )
+            )
+        out[rid] = combine(rid, runs, failed, task.n_frames)
     return out
+
+
+def combine(robot_id: str, runs: list[RobotRun], failed: bool, n_frames: int) -> RobotRun:
+    """One robot's runs over its seeds as one: means (the period: the median), fell if any
+    fell or failed, the first run's signals."""
+    if not runs:
+        zeros = np.zeros(n_frames)
+        return RobotRun(robot_id, 0.0, 0, 0.0, 0.0, 0.0, True, 0.0, zeros, zeros)
+    return RobotRun(
+        robot_id,
+        float(np.mean([r.mean_input for r in runs])),
+        int(np.median([r.period for r in runs])),
+        float(np.mean([r.height for r in runs])),
+        float(np.mean([r.forward for r in runs])),
+        float(np.mean([r.travel for r in runs])),
+        failed or any(r.fell for r in runs),
+        float(np.mean([r.steps_per_cycle for r in runs])),
+        runs[0].z_raw,
+        runs[0].events_lpf_own,
+    )
 
 
 def robot_run(
@@ -283,7 +288,10 @@ def robot_run(
     learner_decays: tuple[float, ...],
     events: np.ndarray,
 ) -> RobotRun:
-    """The measures of one stored free run (a record-free job), as a candidate's are made."""
+    """The measures of one free run (a candidate's seed, or a stored record-free job).
+
+    own_decay, learner_decays: filter γ of the robot and of the study's learners.
+    """
     n = len(z_raw)
     start = metrics.analysis_start(n)
     inputs = [np.mean(metrics.lowpass(z_raw, metrics.frame_decay(g))) for g in learner_decays]

@@ -64,12 +64,3 @@ def summarise(robot: Robot, traj: Trajectory, filter_decay: float) -> FreeRunSum
         steps_per_foot=tuple(int(s) for s in steps),
         steps_per_period=tuple(float(s / cycles) if cycles else 0.0 for s in late),
     )
-
-
-def steps_per_cycle(traj: Trajectory, period: int, start: int) -> float:
-    """Step events per foot per gait cycle from frame ``start`` on (median over feet; 0 with
-    no period)."""
-    if period <= 0:
-        return 0.0
-    cycles = (traj.n_frames - start) / period
-    return float(np.median(traj.events[start:].sum(axis=0))) / cycles

@@ -17,7 +17,6 @@ the previous one, whose best body it holds fixed as the other morphology's.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +36,7 @@ from coroboree.calibration import (
 from coroboree.control.params import seconds_to_frames
 from coroboree.errors import CoroError
 from coroboree.evolution.problems import BatchProblem
+from coroboree.legacy import StudyFreeRuns
 from coroboree.seeds import derive_seed
 from coroboree.store import JobSpec, Store, job_spec
 
@@ -82,33 +82,20 @@ def import_study_free_runs(path: Path, store: Store) -> JobSpec:
     return spec
 
 
-@dataclass(frozen=True)
-class StudyTargets:
-    """The study's free-run measures as the loss reads them (``legacy.StudyFreeRuns`` fields)."""
-
-    robot_ids: tuple[str, ...]
-    mean_input: dict[str, float]
-    free_period_s: dict[str, float]
-    free_height: dict[str, float]
-    d_free_target: dict[tuple[str, str], float]
-
-    @property
-    def draggers(self) -> tuple[str, ...]:
-        return tuple(r for r in self.robot_ids if self.mean_input[r] <= 0.5)
-
-
-def load_study_targets(store: Store, key: str) -> StudyTargets:
+def load_study_targets(store: Store, key: str) -> StudyFreeRuns:
+    """The study's free-run measures from their imported job (``legacy.StudyFreeRuns``)."""
     rec = store.record(schemas.STUDY_FREE_RUNS.name, key)
     if rec is None:
         raise CoroError(f"the study's free-run data ({key[:12]}) is not in the store")
     rows = store.read_table(rec, "robots").to_pylist()
     pairs = store.read_table(rec, "free_target").to_pylist()
-    return StudyTargets(
+    return StudyFreeRuns(
         tuple(r["robot_id"] for r in rows),
         {r["robot_id"]: r["mean_input"] for r in rows},
         {r["robot_id"]: r["free_period_s"] for r in rows},
         {r["robot_id"]: r["free_height"] for r in rows},
         {(p["teacher"], p["learner"]): p["d_free_target"] for p in pairs},
+        dict(rec.params["files"]),
     )
 
 
@@ -240,7 +227,7 @@ class CalibrationProblem(BatchProblem):
     def __init__(
         self,
         spec: JobSpec,
-        study: StudyTargets,
+        study: StudyFreeRuns,
         rows: list[dict[str, Any]],
         others: dict[str, RobotRun],
         runner: Any,

@@ -8,8 +8,8 @@ import pytest
 from coroboree.bodies.registry import body_params, overrides_from
 from coroboree.calibration import DEFAULT_WEIGHTS, RobotRun, evaluate, period_ok
 from coroboree.errors import ConfigError
+from coroboree.legacy import StudyFreeRuns
 from coroboree.pipeline.calibration import (
-    StudyTargets,
     calibrated_toml,
     decode,
     searched,
@@ -19,13 +19,14 @@ from coroboree.pipeline.calibration import (
 IDS = [f"hex_{i:02d}" for i in range(8)]
 
 
-def study() -> StudyTargets:
+def study() -> StudyFreeRuns:
     mean_input = {r: float(v) for r, v in zip(IDS, [0.1, 2, 4, 6, 8, 10, 12, 14], strict=True)}
-    return StudyTargets(
+    return StudyFreeRuns(
         tuple(IDS),
         mean_input,
         {r: 0.3 for r in IDS},
         {r: float(i) for i, r in enumerate(IDS)},
+        {},
         {},
     )
 
