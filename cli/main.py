@@ -10,6 +10,7 @@ errors into one line on stderr and exit code 1 (a traceback only with
 import dataclasses
 import functools
 import inspect
+import math
 import os
 import sys
 import traceback
@@ -123,6 +124,36 @@ RUNNER = [
 ]
 
 
+# Ranges of the numeric options, checked before any work starts: (low, high, low included).
+# Every float option must also be finite (NaN and ±inf are refused).
+NUMBER_RANGES: dict[str, tuple[float, float, bool]] = {
+    "seconds": (0.0, math.inf, False),
+    "drive": (0.0, 2.0, False),
+    "gamma": (0.0, math.inf, False),
+    "workers": (1, math.inf, True),
+    "pairs": (1, math.inf, True),
+    "seed": (0, math.inf, True),
+}
+
+
+def check_numbers(values: dict[str, Any]) -> None:
+    """Raise a CoroError naming the option when a number is not finite or out of its range."""
+    from coroboree.errors import CoroError
+
+    for name, value in values.items():
+        if isinstance(value, bool) or not isinstance(value, int | float):
+            continue
+        flag = "--" + name.replace("_", "-")
+        if not math.isfinite(value):
+            raise CoroError(f"{flag} must be a finite number, got {value}")
+        if name in NUMBER_RANGES:
+            low, high, closed = NUMBER_RANGES[name]
+            if value < low or (value == low and not closed) or value > high:
+                bracket = "[" if closed else "("
+                upper = "∞)" if math.isinf(high) else f"{high:g}]"
+                raise CoroError(f"{flag} must be in {bracket}{low:g}, {upper}, got {value:g}")
+
+
 def fail(message: str) -> None:
     """Print one error line to stderr and exit 1."""
     typer.echo(f"coro: error: {message}", err=True)
@@ -141,7 +172,12 @@ def command(name: str, *, runner: bool = False) -> Callable[[Callable[..., Any]]
         @functools.wraps(fn)
         def wrapper(**kwargs: Any) -> Any:
             opts = Options(**{n: kwargs.pop(n) for n in names})
-            return _guarded(opts.debug, lambda: fn(opts, **kwargs))
+
+            def checked() -> Any:
+                check_numbers({**kwargs, "workers": opts.workers})
+                return fn(opts, **kwargs)
+
+            return _guarded(opts.debug, checked)
 
         wrapper.__signature__ = sig.replace(parameters=own + extra)  # type: ignore[attr-defined]
         wrapper.__annotations__ = {p.name: p.annotation for p in own + extra}
@@ -175,12 +211,15 @@ def _guarded(debug: bool, run: Callable[[], Any]) -> Any:
         fail(f"{type(exc).__name__}: {exc} (rerun with --debug for the traceback)")
 
 
-ConfigArg = Annotated[Path, typer.Argument(help="Experiment TOML, e.g. configs/quick.toml.")]
+ConfigArg = Annotated[
+    Path,
+    typer.Argument(help="Experiment TOML (a path) or a built-in config's name, e.g. quick, study."),
+]
 ConfigOpt = Annotated[
     Path | None,
     typer.Option(
         "--config",
-        help="Experiment TOML (its [bodies] and [protocol] apply; default: built-in defaults).",
+        help="Experiment TOML or a built-in config's name (its [bodies] and [protocol] apply; default: built-in defaults).",
         show_default=False,
     ),
 ]
@@ -363,6 +402,9 @@ def pairs(
         fmt.echo(
             f"Γ={s.gamma:g}: {rep.total} pairs, {rep.already_done} already done, {rep.ran} run, {len(rep.failed)} failed; {state}"
         )
+        if s.traces is not None:
+            bad |= fmt.report_failures(s.traces, "trace")
+            fmt.echo(f"Γ={s.gamma:g}: traces of {s.traces.total} telling pairs, {s.traces.ran} run")
     if bad:
         raise typer.Exit(1)
 
@@ -469,6 +511,20 @@ def calibrate(
 # --- the whole pipeline -------------------------------------------------------------------------
 
 
+@command("init")
+def init(
+    opts: Options,
+    folder: Annotated[Path, typer.Argument(help="Where to write the copies (created if needed).")],
+    force: Annotated[bool, typer.Option("--force", help="Overwrite files already there.")] = False,
+) -> None:
+    """Write editable copies of the built-in configs (quick, study, paper, ...) into FOLDER."""
+    from coroboree import api
+
+    for path in api.init_configs(folder, force):
+        fmt.echo(str(path))
+    fmt.echo(f"then: coro run {folder / 'quick.toml'}")
+
+
 @command("run", runner=True)
 def run(
     opts: Options,
@@ -492,6 +548,8 @@ def run(
     bad = fmt.report_failures(result.pairs.free.report, "free run")
     for s in result.pairs.sweeps:
         bad |= fmt.report_failures(s.report, "pair")
+        if s.traces is not None:
+            bad |= fmt.report_failures(s.traces, "trace")
     for r in result.stats:
         fmt.echo(fmt.sweep_line(r))
     fmt.echo(f"report: {result.report}")
@@ -505,16 +563,24 @@ def status(
     config: Annotated[
         Path | None, typer.Argument(help="Experiment TOML; without it, what the store holds.")
     ] = None,
+    verify: Annotated[
+        bool,
+        typer.Option(
+            "--verify",
+            help="Re-hash every table (slow) instead of trusting the state record, which "
+            "skips tables whose size and timestamps are unchanged since they were checked.",
+        ),
+    ] = False,
 ) -> None:
     """Per stage: how many jobs are done, missing, failed (or corrupt)."""
     from coroboree import api
 
     if config is None:
         st = opts.open_store()
-        fmt.store_summary(st.root, st.summary())
+        fmt.store_summary(st.root, st.summary(verify))
         return
     cfg, st = opts.config(config)
-    fmt.pipeline_status(cfg.name, st.root, api.pipeline_status(cfg, st))
+    fmt.pipeline_status(cfg.name, st.root, api.pipeline_status(cfg, st, verify))
 
 
 @command("dag")
@@ -555,6 +621,81 @@ def why(
     from coroboree import api
 
     fmt.explanation(api.explain(opts.open_store(), key))
+
+
+# --- SQL over the store ---
+
+
+@command("sql")
+def sql(
+    opts: Options,
+    query: Annotated[
+        str | None,
+        typer.Argument(
+            help='DuckDB SQL over the store\'s views, e.g. "SELECT gamma, count(*) FROM sweeps GROUP BY gamma".',
+            show_default=False,
+            metavar="QUERY",
+        ),
+    ] = None,
+    schema: Annotated[
+        bool, typer.Option("--schema", help="List the views, their columns and jobs instead.")
+    ] = False,
+    csv_out: Annotated[bool, typer.Option("--csv", help="Print CSV instead of a table.")] = False,
+    json_out: JsonOpt = False,
+) -> None:
+    """SQL over the done jobs: one view per table kind (pair_rows, sweeps, free_runs, ...), every row with its job_key."""
+    from coroboree import sql as store_sql
+    from coroboree.errors import CoroError
+
+    if csv_out and json_out:
+        raise CoroError("--csv and --json exclude each other")
+    if schema == (query is not None):
+        raise CoroError("give a QUERY or --schema")
+    if schema and csv_out:
+        raise CoroError("--schema prints a table or --json, not --csv")
+    st = opts.open_store()
+    if not st.root.is_dir():
+        raise CoroError(f"the store {st.root} does not exist")
+    left_out: list[str] = []
+    if schema:
+        infos = store_sql.schema(st, left_out)
+        fmt.sql_left_out(left_out)
+        fmt.sql_schema(infos, json_out)
+        return
+    table = store_sql.query(st, query, left_out)
+    fmt.sql_left_out(left_out)
+    fmt.sql_result(table, "json" if json_out else "csv" if csv_out else "table")
+
+
+# --- housekeeping -------------------------------------------------------------------------------
+
+
+@command("gc")
+def gc(
+    opts: Options,
+    configs: Annotated[
+        list[Path] | None,
+        typer.Argument(help="Experiment TOMLs whose jobs' checkpoints and copies are kept too."),
+    ] = None,
+    dry_run: Annotated[
+        bool,
+        typer.Option("--dry-run/--delete", help="Only say what would be freed (the default)."),
+    ] = True,
+    quarantine: Annotated[
+        bool, typer.Option("--quarantine", help="Also free the corrupt folders in quarantine/.")
+    ] = False,
+    paths: Annotated[bool, typer.Option("--paths", help="List every path.")] = False,
+) -> None:
+    """Free what the store no longer needs; done jobs and failed records are never removed.
+
+    Frees staging folders in tmp/ and stray temp files of writers that are gone (on this host: their pid is not alive; of another host: nothing changed for 24 h, as its pid cannot be checked from here; hosts that share a name must share process ids), checkpoints of evolution and calibration runs whose job is done, and with --quarantine the quarantined folders.
+    """
+    from coroboree import api
+
+    cfgs = [opts.config(c)[0] for c in configs or []]
+    st = opts.open_store(cfgs[0] if cfgs else None)
+    plan, freed = api.collect_garbage(st, cfgs, quarantine, delete=not dry_run)
+    fmt.gc_plan(plan, freed, paths)
 
 
 def main() -> None:

@@ -128,3 +128,129 @@ def sweep_statistics(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT)
     }
     assert tuple(out) == STAT_KEYS
     return out
+
+
+# --- per-robot aggregates -----------------------------------------------------------------
+
+ROBOT_COLUMNS = (
+    "robot_id",
+    "morphology",
+    "role",
+    "kept",
+    "pairs",
+    "feedback_ran",
+    "sync_success",
+    "learn_success",
+    "median_sync_stability",
+    "median_learn_stability",
+    "median_d_sync_free",
+    "median_d_learn_free",
+    "mean_input",
+)
+
+
+def _median(values: pd.Series) -> float | None:
+    v = pd.to_numeric(values, errors="coerce").dropna()
+    return float(v.median()) if len(v) else None
+
+
+def robot_aggregates(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) -> pd.DataFrame:
+    """Per robot and role (teacher, learner): its pairs with kept partners, their successes and
+    median stabilities (learned: pairs with mean feedback > 0) and, as a teacher, its mean input
+    (mean over its learners). ``kept``: the robot passes the foot-dragger rule."""
+    keep = set(kept_robots(pairs, threshold))
+    pairs = pairs[pairs["teacher"] != pairs["learner"]]
+    rows = []
+    for role, other, morph in (
+        ("teacher", "learner", "teacher_morphology"),
+        ("learner", "teacher", "learner_morphology"),
+    ):
+        for robot, group in pairs.groupby(role, sort=True):
+            mine = group[group[other].isin(keep)]
+            fed = mine[pd.to_numeric(mine["mean_feedback"], errors="coerce") > 0]
+            sync_ok, n, _ = success(mine, "sync")
+            learn_ok, _, ran = success(mine, "learn")
+            mean_input = None
+            if role == "teacher":
+                v = pd.to_numeric(group["mean_input"], errors="coerce").dropna()
+                mean_input = float(v.mean()) if len(v) else None
+            rows.append(
+                {
+                    "robot_id": str(robot),
+                    "morphology": str(group[morph].iloc[0]),
+                    "role": role,
+                    "kept": str(robot) in keep,
+                    "pairs": n,
+                    "feedback_ran": ran,
+                    "sync_success": sync_ok,
+                    "learn_success": learn_ok,
+                    "median_sync_stability": _median(mine["sync_stability"]),
+                    "median_learn_stability": _median(fed["learn_stability"]),
+                    "median_d_sync_free": _median(mine["d_sync_free"]),
+                    "median_d_learn_free": _median(mine["d_learn_free"]),
+                    "mean_input": mean_input,
+                }
+            )
+    return pd.DataFrame(rows, columns=list(ROBOT_COLUMNS))
+
+
+# --- the pairs whose time series the report shows ---------------------------------------------
+
+TELLING_RULE = (
+    "Among the pairs of kept robots, for each combination of teacher and learner morphology: "
+    "the clearest learned success (the largest d(x_L, x_F) − d(x_L, z_T) of the pairs that "
+    "learned), a pair that synchronised but did not learn (sync success, feedback ran, no "
+    "learned success; the largest d(x_S, x_F) − d(x_S, z_T)), and a pair whose feedback never "
+    "ran (no delays found; the largest d(x_S, x_F) − d(x_S, z_T)). Ties go to the first pair "
+    "by teacher, then learner. Figs. 3 and 6A show the clearest learned success over all "
+    "combinations (else the first pick of the list)."
+)
+REASONS = ("learned", "synchronised, not learned", "feedback never ran")
+
+
+def telling_pairs(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) -> pd.DataFrame:
+    """The pairs chosen by :data:`TELLING_RULE`, best first: columns reason, teacher, learner,
+    teacher_morphology, learner_morphology, margin (the d difference that ranked them)."""
+    columns = ["reason", "teacher", "learner", "teacher_morphology", "learner_morphology", "margin"]
+    kept = kept_pairs(pairs, threshold) if len(pairs) else pairs
+    if kept.empty:
+        return pd.DataFrame(columns=columns)
+
+    def num(name: str) -> pd.Series:
+        return pd.to_numeric(kept[name], errors="coerce").astype(float)
+
+    learn_margin = num("d_learn_free") - num("d_learn_target")
+    sync_margin = num("d_sync_free") - num("d_sync_target")
+    ran = num("d_learn_free").notna()
+    candidates = {
+        REASONS[0]: (learn_margin > 0, learn_margin),
+        REASONS[1]: ((sync_margin > 0) & ran & ~(learn_margin > 0), sync_margin),
+        REASONS[2]: (~ran, sync_margin),
+    }
+    picks = []
+    for (tm, lm), group in kept.groupby(["teacher_morphology", "learner_morphology"], sort=True):
+        for reason, (mask, margin) in candidates.items():
+            sel = group.assign(margin=margin.loc[group.index])[mask.loc[group.index]]
+            if sel.empty:
+                continue
+            sel = sel.sort_values(["teacher", "learner"], kind="stable")
+            best = sel.loc[sel["margin"].fillna(-np.inf).idxmax()]
+            picks.append(
+                {
+                    "reason": reason,
+                    "teacher": best["teacher"],
+                    "learner": best["learner"],
+                    "teacher_morphology": tm,
+                    "learner_morphology": lm,
+                    "margin": None if pd.isna(best["margin"]) else float(best["margin"]),
+                }
+            )
+    out = pd.DataFrame(picks, columns=columns)
+    order = {r: i for i, r in enumerate(REASONS)}
+    out["_r"] = out["reason"].map(order)
+    out["_m"] = -out["margin"].astype(float).fillna(-np.inf)
+    return (
+        out.sort_values(["_r", "_m", "teacher", "learner"], kind="stable")
+        .drop(columns=["_r", "_m"])
+        .reset_index(drop=True)
+    )

@@ -8,6 +8,7 @@ the caller hands in. Which jobs a config implies comes from
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -19,6 +20,7 @@ import pandas as pd
 from coroboree import analysis, schemas
 from coroboree.config import ExperimentConfig, RunnerConfig
 from coroboree.errors import CoroError
+from coroboree.housekeeping import GcPlan, apply_gc, plan_gc
 from coroboree.pipeline import plan
 from coroboree.pipeline.freerun import FreeRuns, compute_free, free_runs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
@@ -59,8 +61,12 @@ class SweepStats:
     study_robots: bool = False
 
 
-def analyze(store: Store) -> list[SweepStats]:
-    """METHOD §7's statistics for every pair sweep in the store, ordered by kind, config and Γ."""
+def analyze(store: Store, progress: Progress = SILENT) -> list[SweepStats]:
+    """METHOD §7's statistics for every pair sweep in the store, ordered by kind, config and Γ.
+
+    Read from each sweep's analysis job; a sweep without one gets it (run once, stored).
+    """
+    from coroboree.pipeline import analysis as analysis_jobs
     from coroboree.report.replication import over_study_robots, robot_set_label
 
     sweeps = pair_sweeps(store)
@@ -68,16 +74,21 @@ def analyze(store: Store) -> list[SweepStats]:
         raise CoroError(
             f"no pair sweeps in the store {store.root} (run 'coro import-legacy' or 'coro pairs')"
         )
+    analysis_jobs.run_analyses(store, [rec for rec, _ in sweeps], progress)
     legacy = [df for rec, df in sweeps if rec.kind == schemas.LEGACY_PAIRS.name]
     study_ids = analysis.kept_robots(legacy[0]) if legacy else None
     results = []
     for rec, df in sweeps:
+        stats = analysis_jobs.statistics(store, rec)
+        if stats is None:
+            why = analysis_jobs.failure(store, rec) or "its analysis job is not readable"
+            raise CoroError(f"the analysis of {rec.kind} {rec.key[:12]} failed: {why}")
         is_legacy = rec.kind == schemas.LEGACY_PAIRS.name
         results.append(
             SweepStats(
                 rec.kind,
                 rec.key,
-                analysis.sweep_statistics(df),
+                stats,
                 str(rec.done.get("info", {}).get("config", "")),
                 robot_set_label(df, study_ids),
                 is_legacy or over_study_robots(df, study_ids),
@@ -167,11 +178,13 @@ def record_free(
 
 @dataclass(frozen=True)
 class SweepResult:
-    """One Γ of ``coro pairs``: the pair jobs' report and the sweep key (None if incomplete)."""
+    """One Γ of ``coro pairs``: the pair jobs' report, the sweep key (None if incomplete) and
+    the report of the telling pairs' trace jobs (None without a sweep)."""
 
     gamma: float
     report: RunReport
     sweep_key: str | None
+    traces: RunReport | None = None
 
 
 @dataclass(frozen=True)
@@ -188,8 +201,8 @@ class PairsResult:
 
 def check_gammas(gammas: tuple[float, ...]) -> None:
     for g in gammas:
-        if not g > 0:
-            raise CoroError(f"Γ must be positive, got {g}")
+        if not (g > 0 and math.isfinite(g)):
+            raise CoroError(f"Γ must be a positive finite number, got {g}")
 
 
 def run_pairs(
@@ -201,7 +214,7 @@ def run_pairs(
     progress: Progress = SILENT,
 ) -> PairsResult:
     """The all-pairs sweep for each Γ; skips done pairs, retries failed ones only with ``resume``."""
-    from coroboree.pipeline.pairs import compute_pair, compute_sweep
+    from coroboree.pipeline.pairs import compute_pair, compute_sweep, telling_trace_jobs
 
     gammas = tuple(gammas or cfg.protocol.gammas)
     check_gammas(gammas)
@@ -218,14 +231,18 @@ def run_pairs(
         desc = f"pairs Γ={gamma:g}"
         rep = run_jobs(store, jobs, cfg.runner, desc, retry_failed=resume, progress=progress)
         sweep_key = None
+        traces = None
         if rep.ok:
             spec = plan.sweep_for(cfg, gamma, planned)
             info = {"config": cfg.name, "robots": source or cfg.robots.source}
             job = Job(spec, compute_sweep, f"sweep Γ={gamma:g}", info)
             run_jobs(store, [job], cfg.runner, "sweep")
-            if store.status(spec) == "done":
+            sweep_rec = store.record(spec.kind, spec.key)
+            if sweep_rec is not None:
                 sweep_key = spec.key
-        out.append(SweepResult(gamma, rep, sweep_key))
+                jobs = telling_trace_jobs(store, sweep_rec)
+                traces = run_jobs(store, jobs, cfg.runner, f"traces Γ={gamma:g}", progress=progress)
+        out.append(SweepResult(gamma, rep, sweep_key, traces))
     return PairsResult(free, tuple(out))
 
 
@@ -274,7 +291,7 @@ def learn_pair(
             {"pair": schemas.table_from_rows([row], schemas.PAIRS)},
             info={"label": f"{t_id}->{l_id}"},
         )
-    tspec = trace_spec(spec)
+    tspec = trace_spec(spec.key)
     if store.status(tspec) != "done":
         store.write_job(tspec, {"trace": pair_trace_table(traces)})
     return LearnResult(row, traces, spec.key)
@@ -361,14 +378,37 @@ def evolved_robots(cfg: ExperimentConfig, store: Store) -> list[Robot]:
     return robots
 
 
+def init_configs(folder: Path, force: bool = False) -> list[Path]:
+    """Copy the built-in configs into ``folder``; refuses to overwrite a file unless ``force``."""
+    from coroboree.config import packaged_configs
+
+    sources = packaged_configs()
+    if not sources:
+        raise CoroError("no built-in configs are installed with this package")
+    folder = Path(folder)
+    targets = {folder / path.name: path for path in sources.values()}
+    clash = sorted(str(t) for t in targets if t.exists())
+    if clash and not force:
+        raise CoroError(f"{clash[0]} exists (use --force to overwrite); nothing written")
+    folder.mkdir(parents=True, exist_ok=True)
+    for target, source in sorted(targets.items()):
+        target.write_bytes(source.read_bytes())
+    return sorted(targets)
+
+
 # --- status, the whole pipeline --------------------------------------------------------------
 
 
-def pipeline_status(cfg: ExperimentConfig, store: Store) -> list[dict[str, Any]]:
-    """Per stage of the config's pipeline: jobs done, missing, failed, corrupt (as far as known)."""
+def pipeline_status(
+    cfg: ExperimentConfig, store: Store, verify: bool = False
+) -> list[dict[str, Any]]:
+    """Per stage of the config's pipeline: jobs done, missing, failed, corrupt (as far as known).
+
+    verify: re-hash every table instead of trusting the store's state record.
+    """
     rows = []
     for stage in plan.stages(cfg, store):
-        states = [store.status(s) for s in stage.specs]
+        states = [store.status(s, verify) for s in stage.specs]
         rows.append(
             {
                 "stage": stage.name,
@@ -405,6 +445,18 @@ def pipeline_dag(cfg: ExperimentConfig, store: Store) -> list[dict[str, Any]]:
             }
         )
     return rows
+
+
+def collect_garbage(
+    store: Store, cfgs: list[ExperimentConfig], include_quarantine: bool, delete: bool
+) -> tuple[GcPlan, int | None]:
+    """``coro gc``: what the store no longer needs (see ``housekeeping``), keeping whatever the
+    configs' jobs own; freed only with ``delete``. Returns the plan and the bytes freed."""
+    if not store.root.is_dir():
+        raise CoroError(f"the store {store.root} does not exist")
+    keep = frozenset(s.key for cfg in cfgs for st in plan.stages(cfg, store) for s in st.specs)
+    found = plan_gc(store, include_quarantine, keep)
+    return found, apply_gc(found) if delete else None
 
 
 def explain(store: Store, key: str) -> list[dict[str, Any]]:
@@ -460,7 +512,12 @@ def run_pipeline(
         say(
             f"pairs Γ={s.gamma:g}: {rep.ran} run, {rep.already_done} already done, {len(rep.failed)} failed"
         )
-    stats = analyze(store)
+        if s.traces is not None:
+            say(
+                f"traces Γ={s.gamma:g}: {s.traces.total} telling pairs, {s.traces.ran} run, "
+                f"{s.traces.already_done} already done, {len(s.traces.failed)} failed"
+            )
+    stats = analyze(store, progress)
     path = build_report(store, report_dir or Path("report") / cfg.name)
     return RunResult(tuple(lines), pairs, path, stats)
 
@@ -500,7 +557,14 @@ def simulate(
     body_params = cfg.body(robot.morphology)
     ctl, body = assemble(robot, body_params)
     traj = run_episode(
-        ctl, body, n, seed=seed, drive=drive, direction=direction, label=robot.robot_id
+        ctl,
+        body,
+        n,
+        seed=seed,
+        drive=drive,
+        direction=direction,
+        label=robot.robot_id,
+        stage="free run",
     )
     spec = robot.spec()
     decay = spec.filter.decay if spec.filter is not None else 0.0

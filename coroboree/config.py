@@ -429,8 +429,41 @@ def _read_toml(
     return data
 
 
+PACKAGED_CONFIGS = "coroboree.configs"  # the repository's configs/ folder, shipped in the package
+
+
+def packaged_configs() -> dict[str, Path]:
+    """The configs shipped with the package, by name (file stem) → path."""
+    from importlib.resources import files
+
+    try:
+        folder = files(PACKAGED_CONFIGS)
+    except ModuleNotFoundError:
+        return {}
+    return {
+        Path(str(f)).stem: Path(str(f))
+        for f in folder.iterdir()
+        if str(f).endswith(".toml") and f.is_file()
+    }
+
+
+def resolve_config(arg: str | Path) -> Path:
+    """A config argument as a file: an existing path, else a built-in config by name (``quick``,
+    ``study.toml``), or ``configs/NAME.toml`` from outside the repository (the packaged copy)."""
+    path = Path(arg)
+    if path.exists():
+        return path
+    name = path.stem if path.suffix == ".toml" else path.name
+    builtin = packaged_configs()
+    if (path.parent in (Path("."), Path("configs"))) and name in builtin:
+        return builtin[name]
+    names = ", ".join(sorted(builtin)) or "none installed"
+    raise ConfigError(f"{arg}: config file not found (give a path, or a built-in config: {names})")
+
+
 def load_config(path: str | Path, bodies_optional: bool = False) -> ExperimentConfig:
-    """Read, parse and validate a TOML experiment file; errors name the file and key.
+    """Read, parse and validate a TOML experiment file (a path or a built-in config's name, see
+    :func:`resolve_config`); errors name the file and key.
 
     ``extends = "base.toml"`` (relative to the file) starts from another
     config; ``bodies_from = "other.toml"`` (or "default") takes the bodies of
@@ -440,7 +473,7 @@ def load_config(path: str | Path, bodies_optional: bool = False) -> ExperimentCo
     one body set, learners on another). With ``bodies_optional`` a missing
     ``bodies_from`` file means the default bodies (``coro calibrate`` writes it).
     """
-    path = Path(path)
+    path = resolve_config(path)
     data = _read_toml(path, bodies_optional=bodies_optional)
     try:
         return config_from_dict(data, str(path))

@@ -248,6 +248,57 @@ CALIBRATED = pa.schema(
 )
 
 
+# --- analysis (one per sweep) ------------------------------------------------------------
+
+_COUNTS = {"n_robots", "n_pairs", "feedback_ran", "sync_success_count", "learn_success_count"}
+# METHOD §7's statistics of one sweep: every key of `coro analyze --json`, in its order.
+SWEEP_STATISTICS = pa.schema(
+    [
+        pa.field("sweep_kind", pa.string(), nullable=False),
+        pa.field("sweep_key", pa.string(), nullable=False),
+        *[
+            pa.field(name, pa.int64() if name in _COUNTS else pa.float64())
+            for name in (
+                "gamma",
+                "n_robots",
+                "n_pairs",
+                "feedback_ran",
+                "sync_success_count",
+                "sync_success",
+                "learn_success_count",
+                "learn_success",
+                "learn_success_ran",
+                "median_stability_sync",
+                "median_stability_learned",
+                "mannwhitney_p",
+                "within_learner_std_sync",
+                "within_teacher_std_sync",
+                "within_learner_std_learned",
+                "within_teacher_std_learned",
+            )
+        ],
+    ]
+)
+# Per robot and role over its pairs with kept partners (analysis.robot_aggregates).
+ROBOT_AGGREGATES = pa.schema(
+    [
+        pa.field("robot_id", pa.string(), nullable=False),
+        pa.field("morphology", pa.string(), nullable=False),
+        pa.field("role", pa.string(), nullable=False),  # "teacher" | "learner"
+        pa.field("kept", pa.bool_(), nullable=False),  # passes the foot-dragger rule
+        pa.field("pairs", pa.int64(), nullable=False),
+        pa.field("feedback_ran", pa.int64(), nullable=False),
+        pa.field("sync_success", pa.int64(), nullable=False),
+        pa.field("learn_success", pa.int64(), nullable=False),
+        pa.field("median_sync_stability", pa.float64()),
+        pa.field("median_learn_stability", pa.float64()),  # pairs with mean feedback > 0
+        pa.field("median_d_sync_free", pa.float64()),
+        pa.field("median_d_learn_free", pa.float64()),
+        pa.field("mean_input", pa.float64()),  # as a teacher: mean over its learners
+    ]
+)
+
+
 # --- the job kinds ---------------------------------------------------------------------------
 
 
@@ -259,6 +310,8 @@ class JobKind:
     not reused (the version is part of every job key of the kind). Version 2
     of the simulating kinds: one instability rule (``bodies.kernels.unstable``)
     in both episode loops, the compiled one stopping at the frame it happens.
+    Version 3 of ``pair``: z_L is recorded (and heard by the self-sync filter)
+    at the feedback stages' last frame too, instead of 0 (``control.lif``).
     """
 
     name: str
@@ -287,7 +340,7 @@ EVOLVED_ROBOTS = JobKind("robots", 1, {"robots": ROBOTS}, "the evolved robot set
 RECORD_FREE = JobKind(
     "record-free", 2, {"summary": FREE_SUMMARY, "trace": FREE_TRACE}, "one robot's free run"
 )
-PAIR = JobKind("pair", 2, {"pair": PAIRS}, "one teacher–learner pair through the protocol")
+PAIR = JobKind("pair", 3, {"pair": PAIRS}, "one teacher–learner pair through the protocol")
 PAIR_SWEEP = JobKind("pair-sweep", 1, {"pairs": PAIRS}, "the pair rows of one Γ, gathered")
 PAIR_TRACE_KIND = JobKind("pair-trace", 1, {"trace": PAIR_TRACE}, "the time series of one pair")
 STUDY_FREE_RUNS = JobKind(
@@ -301,6 +354,12 @@ CALIBRATE = JobKind(
     2,
     {"candidates": CANDIDATES, "logbook": LOGBOOK, "best": CALIBRATED},
     "one morphology's body and step sensor fitted to the study's free runs",
+)
+ANALYSIS = JobKind(
+    "analysis",
+    1,
+    {"statistics": SWEEP_STATISTICS, "robots": ROBOT_AGGREGATES},
+    "METHOD §7's statistics of one pair sweep and its per-robot aggregates",
 )
 
 KINDS: dict[str, JobKind] = {
@@ -319,6 +378,7 @@ KINDS: dict[str, JobKind] = {
         PAIR_TRACE_KIND,
         STUDY_FREE_RUNS,
         CALIBRATE,
+        ANALYSIS,
     )
 }
 

@@ -183,9 +183,11 @@ def run_pair(
     z_t = teacher_input(np.asarray(z_raw, dtype=np.float64), decay)
     common = dict(drive=params.drive, direction=direction, ramp_frames=params.ramp_frames)
     if free is None:
-        free = StageRun(run_episode(learner, body, n, seed=seed, label=f"{label} free", **common))
+        free = StageRun(
+            run_episode(learner, body, n, seed=seed, label=label, stage="free", **common)
+        )
     kw = dict(seed=seed if stage_seed is None else stage_seed, **common)
-    sync = StageRun(run_episode(learner, body, n, inputs=z_t, label=f"{label} sync", **kw))
+    sync = StageRun(run_episode(learner, body, n, inputs=z_t, label=label, stage="sync", **kw))
     if sync_period is None:
         sync_period = metrics.periodicity(
             sync.trajectory.motor.T, start=n // 2, convention=params.period
@@ -196,11 +198,11 @@ def run_pair(
     m = learner.n_limbs
     wl = LIFFeedback(delays, np.zeros(m), decay, params, teacher=z_t)
     learning = StageRun(
-        run_episode(learner, body, n, feedback=wl, label=f"{label} weight learning", **kw), wl
+        run_episode(learner, body, n, feedback=wl, label=label, stage="weight learning", **kw), wl
     )
     ss = LIFFeedback(delays, wl.w.copy(), decay, params, teacher_mean=float(np.mean(z_t)))
     selfsync = StageRun(
-        run_episode(learner, body, n, feedback=ss, label=f"{label} self-sync", **kw), ss
+        run_episode(learner, body, n, feedback=ss, label=label, stage="self-sync", **kw), ss
     )
     return PairRun(z_t, free, sync, sync_period, delays, learning, selfsync)
 

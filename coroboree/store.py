@@ -8,17 +8,35 @@ Layout under the store root (default ``./store``; ``--store DIR`` or
         <table>.parquet one file per table, written with an explicit schema
         done.json       written last: sha256, size and rows of every table
     failed/<kind>/<key>.json   the error of a job that raised (not done)
-    quarantine/...             corrupt job folders moved aside, never deleted
+    quarantine/...             corrupt job folders moved aside (only ``coro gc --quarantine``
+                               deletes them)
     tmp/                       staging folders of jobs being written
+    checkpoints/<kind>/<key>/  checkpoints of a long job until it is done
+    state/<kind>.jsonl         the state record: what was verified, by os.stat (below)
 
 A job is done only when its folder holds a ``done.json`` whose checksums
 match its tables. A job is staged in ``tmp/`` and moved into place with one
 ``os.replace`` of its folder, so a reader never sees half a job, and two
 writers of the same job cannot mix their files.
+
+The state record (as dvc keeps one) spares status the sha256 of every table
+on every call. Each line of ``state/<kind>.jsonl`` says: job ``key`` was
+verified when its done.json, key.json and tables had these (size, mtime_ns,
+ctime_ns, inode), and the tables had these sha256. ``status`` and ``summary``
+trust a job whose files all still stat the same and hash only what changed;
+a truncated or rewritten table (size, mtime or ctime differ) is re-hashed and
+found corrupt. The trade-off: bytes changed in place with size and all
+timestamps unchanged (bit rot, raw writes) go unnoticed there; ``coro status
+--verify`` re-hashes everything and ignores the record, and ``read_table``
+always checks the sha256, so no corrupt table is ever read. Lines are
+appended (one write of a self-checksummed line, safe with several writers);
+a torn, malformed or missing record only means hashing again, never an
+error, and a store that cannot be written to is still read.
 """
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -39,6 +57,7 @@ from coroboree.seeds import key_seed
 SCHEMA_VERSION = 1
 DEFAULT_STORE = "store"
 STORE_ENV = "CORO_STORE"
+STATE_COMPACT_LINES = 256  # rewrite a state record once it has this many lines and half are stale
 
 
 class StoreError(RuntimeError):
@@ -111,10 +130,50 @@ def _temp_name(stem: str) -> str:
     return f"{stem}.{socket.gethostname()}.{os.getpid()}.{secrets.token_hex(4)}"
 
 
-def _write_json(path: Path, value: Any) -> None:
+def _replace_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (a temp file beside it, then os.replace)."""
     tmp = path.with_name(_temp_name("." + path.name))
-    tmp.write_text(json.dumps(value, sort_keys=True, indent=1) + "\n")
+    tmp.write_text(text)
     os.replace(tmp, path)
+
+
+def _write_json(path: Path, value: Any) -> None:
+    _replace_text(path, json.dumps(value, sort_keys=True, indent=1) + "\n")
+
+
+def file_signature(path: str | os.PathLike[str]) -> list[int]:
+    """[size, mtime_ns, ctime_ns, inode] of a file: what the state record compares."""
+    st = os.stat(path)
+    return [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
+
+
+def _state_line(entry: dict[str, Any]) -> str:
+    text = json.dumps(entry, sort_keys=True, separators=(",", ":"))
+    return f"{hashlib.sha256(text.encode()).hexdigest()[:16]} {text}\n"
+
+
+def _read_state(path: Path) -> tuple[dict[str, dict[str, Any]], dict[str, str], int]:
+    """The entries of a state record by key (the last valid line wins), their lines and how
+    many lines it has. Unreadable, torn or malformed lines are skipped."""
+    try:
+        data = path.read_bytes()
+    except OSError:
+        return {}, {}, 0
+    entries: dict[str, dict[str, Any]] = {}
+    lines: dict[str, str] = {}
+    *complete, tail = data.split(b"\n")  # a tail without its newline is torn
+    for raw in complete:
+        check, _, body = raw.partition(b" ")
+        if hashlib.sha256(body).hexdigest()[:16].encode() != check:
+            continue
+        try:
+            entry = json.loads(body)
+        except ValueError:  # UnicodeDecodeError included
+            continue
+        if isinstance(entry, dict) and isinstance(entry.get("key"), str):
+            entries[entry["key"]] = entry
+            lines[entry["key"]] = raw.decode() + "\n"
+    return entries, lines, len(complete) + bool(tail)
 
 
 @dataclass(frozen=True)
@@ -141,13 +200,22 @@ class Store:
 
     def __init__(self, root: str | os.PathLike[str] | None = None) -> None:
         self.root = resolve_root(root)
+        self._states: dict[str, dict[str, dict[str, Any]]] = {}  # state records read, by kind
 
     # Paths -------------------------------------------------------------
     def job_dir(self, kind: str, key: str) -> Path:
         return self.root / "jobs" / kind / key[:2] / key
 
+    def _job_folder(self, kind: str, key: str) -> str:
+        """``job_dir`` as a str, for the many-job paths."""
+        return os.path.join(self.root, "jobs", kind, key[:2], key)
+
     def failed_path(self, kind: str, key: str) -> Path:
         return self.root / "failed" / kind / f"{key}.json"
+
+    def state_path(self, kind: str) -> Path:
+        """The state record of ``kind`` (see the module docstring)."""
+        return self.root / "state" / f"{kind}.jsonl"
 
     def checkpoint_dir(self, kind: str, key: str) -> Path:
         """Where a long job keeps its checkpoints until it is done."""
@@ -188,21 +256,129 @@ class Store:
     def is_done(self, spec: JobSpec) -> bool:
         return self.record(spec.kind, spec.key) is not None
 
-    def _verified_path(self, rec: JobRecord, name: str) -> Path:
+    def _check_table(self, rec: JobRecord, name: str, known: Any = None) -> list[Any]:
+        """Check table ``name`` against the done record; returns its state ([*signature,
+        sha256]). The sha256 is skipped when ``known`` (its state as recorded) still holds."""
         meta = rec.done["tables"].get(name)
         path = rec.path / f"{name}.parquet"
         if meta is None:
             raise StoreError(f"job {rec.path} has no table {name!r}")
-        if not path.exists():
-            raise StoreError(f"missing table {path}")
-        if path.stat().st_size != meta["bytes"] or sha256_file(path) != meta["sha256"]:
+        try:
+            sig = file_signature(path)
+        except OSError:
+            raise StoreError(f"missing table {path}") from None
+        if sig[0] != meta["bytes"]:
             raise StoreError(f"corrupt or truncated table {path} (checksum mismatch)")
-        return path
+        if known == [*sig, meta["sha256"]]:
+            return known
+        if sha256_file(path) != meta["sha256"]:
+            raise StoreError(f"corrupt or truncated table {path} (checksum mismatch)")
+        return [*sig, meta["sha256"]]
+
+    def _verified_path(self, rec: JobRecord, name: str) -> Path:
+        """The path of a table whose sha256 matches; on a mismatch the job's state record is
+        dropped, so that status finds the job corrupt from then on."""
+        try:
+            self._check_table(rec, name)
+        except StoreError:
+            self._forget_state(rec.kind, rec.key)
+            raise
+        return rec.path / f"{name}.parquet"
 
     def verify(self, rec: JobRecord) -> None:
-        """Check every table's size and sha256 against the done record."""
+        """Check every table's size and sha256 against the done record (no state record)."""
         for name in rec.done["tables"]:
-            self._verified_path(rec, name)
+            self._check_table(rec, name)
+
+    def _state(self, kind: str) -> dict[str, dict[str, Any]]:
+        """The state record of ``kind`` by key, read once per Store (compacted when stale)."""
+        entries = self._states.get(kind)
+        if entries is None:
+            path = self.state_path(kind)
+            entries, lines, n_lines = _read_state(path)
+            if n_lines >= STATE_COMPACT_LINES and n_lines > 2 * len(entries):
+                # lines another writer appends meanwhile may be lost: they are hashed again
+                with contextlib.suppress(OSError):
+                    _replace_text(path, "".join(lines.values()))
+            self._states[kind] = entries
+        return entries
+
+    def _record_state(self, kind: str, entry: dict[str, Any]) -> None:
+        """Append one verified job to the state record (a read-only store just skips it)."""
+        path = self.state_path(kind)
+        flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT
+        try:
+            try:
+                fd = os.open(path, flags, 0o644)
+            except FileNotFoundError:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                fd = os.open(path, flags, 0o644)
+            try:
+                os.write(fd, _state_line(entry).encode())
+            finally:
+                os.close(fd)
+        except OSError:
+            return
+        self._state(kind)[entry["key"]] = entry
+
+    def _forget_state(self, kind: str, key: str) -> None:
+        """Drop job ``key``'s entry (by appending an empty one), if it has one."""
+        if self._state(kind).get(key, {}).get("tables"):
+            self._record_state(kind, {"key": key})
+
+    def _state_holds(self, kind: str, key: str) -> bool:
+        """Whether the state record says job ``key`` was verified and all its files stat the
+        same as then."""
+        entry = self._state(kind).get(key)
+        if entry is None:
+            return False
+        folder = self._job_folder(kind, key)  # str paths: pathlib costs more than the stat
+        try:
+            if file_signature(f"{folder}/done.json") != entry["done"]:
+                return False
+            if file_signature(f"{folder}/key.json") != entry["ingredients"]:
+                return False
+            return all(
+                file_signature(f"{folder}/{name}.parquet") == state[:4]
+                for name, state in entry["tables"].items()
+            )
+        except (OSError, KeyError, TypeError, AttributeError):
+            return False
+
+    def usable(self, kind: str, key: str, verify: bool = False) -> bool:
+        """Whether job folder ``kind/key`` is done and passes its checks.
+
+        By default the state record spares the sha256 of files that stat as when last
+        verified (and is updated); ``verify`` re-hashes every table and ignores the record.
+        """
+        if not verify and self._state_holds(kind, key):
+            return True
+        folder = self.job_dir(kind, key)
+        try:
+            sigs = [file_signature(folder / n) for n in ("done.json", "key.json")]
+        except OSError:
+            return False
+        try:
+            rec = self._load_record(kind, key)
+            if rec is None:
+                return False
+            if verify:
+                try:
+                    self.verify(rec)
+                except StoreError:
+                    self._forget_state(kind, key)
+                    raise
+                return True
+            known = self._state(kind).get(key, {}).get("tables")
+            known = known if isinstance(known, dict) else {}
+            tables = {
+                name: self._check_table(rec, name, known.get(name)) for name in rec.done["tables"]
+            }
+        except StoreError:
+            return False
+        entry = {"key": key, "done": sigs[0], "ingredients": sigs[1], "tables": tables}
+        self._record_state(kind, entry)
+        return True
 
     def read_table(self, rec: JobRecord, name: str, schema: pa.Schema | None = None) -> pa.Table:
         """Read table ``name`` of a done job, verified against its checksum and schema.
@@ -219,14 +395,15 @@ class Store:
             raise StoreError(f"table {path} does not have the expected schema")
         return table
 
-    def status(self, spec: JobSpec) -> str:
-        """ "done", "corrupt" (a folder that fails its checks), "failed" or "missing"."""
-        path = self.job_dir(spec.kind, spec.key)
-        if path.exists():
-            if self._usable(spec.kind, spec.key) is not None:
-                return "done"
-            return "corrupt"
-        if self.failed_path(spec.kind, spec.key).exists():
+    def status(self, spec: JobSpec, verify: bool = False) -> str:
+        """ "done", "corrupt" (a folder that fails its checks), "failed" or "missing".
+
+        verify: re-hash every table instead of trusting the state record (``usable``).
+        """
+        key = spec.key
+        if os.path.exists(self._job_folder(spec.kind, key)):
+            return "done" if self.usable(spec.kind, key, verify) else "corrupt"
+        if self.failed_path(spec.kind, key).exists():
             return "failed"
         return "missing"
 
@@ -243,6 +420,15 @@ class Store:
                     rec = self._load_record(kind, job.name)
                     if rec is not None:
                         yield rec
+
+    def _folder_names(self, kind: str) -> list[str]:
+        """The names of the entries in ``jobs/<kind>/*/`` (job folders, done or not)."""
+        names = []
+        with contextlib.suppress(FileNotFoundError, NotADirectoryError):
+            for shard in os.scandir(self.root / "jobs" / kind):
+                if shard.is_dir() and not shard.name.startswith("."):
+                    names += [e.name for e in os.scandir(shard.path) if not e.name.startswith(".")]
+        return sorted(names)
 
     def find_key(self, key: str) -> list[Path]:
         """Folders of jobs (done or not) whose key starts with ``key``."""
@@ -273,15 +459,13 @@ class Store:
             (stage / "key.json").write_text(
                 json.dumps(spec.ingredients(), sort_keys=True, indent=1) + "\n"
             )
-            metas = {}
+            metas, states = {}, {}
             for name, table in tables.items():
                 path = stage / f"{name}.parquet"
                 pq.write_table(table, path)
-                metas[name] = {
-                    "sha256": sha256_file(path),
-                    "bytes": path.stat().st_size,
-                    "rows": table.num_rows,
-                }
+                sig = file_signature(path)
+                metas[name] = {"sha256": sha256_file(path), "bytes": sig[0], "rows": table.num_rows}
+                states[name] = [*sig, metas[name]["sha256"]]
             done = {
                 "key": key,
                 "kind": spec.kind,
@@ -291,6 +475,12 @@ class Store:
                 "pid": os.getpid(),
             }
             _write_json(stage / "done.json", done)
+            state = {  # the files keep inode and timestamps when the folder is moved
+                "key": key,
+                "done": file_signature(stage / "done.json"),
+                "ingredients": file_signature(stage / "key.json"),
+                "tables": states,
+            }
             final.parent.mkdir(parents=True, exist_ok=True)
             if final.exists():
                 existing = self._usable(spec.kind, key)
@@ -307,6 +497,7 @@ class Store:
         finally:
             if stage.exists():
                 shutil.rmtree(stage, ignore_errors=True)
+        self._record_state(spec.kind, state)
         self.clear_failure(spec)
         rec = self._load_record(spec.kind, key)
         assert rec is not None
@@ -369,17 +560,19 @@ class Store:
         return out
 
     # Summaries -----------------------------------------------------------
-    def summary(self) -> list[dict[str, Any]]:
-        """Per job kind: how many job folders are done, corrupt, and how many jobs failed."""
+    def summary(self, verify: bool = False) -> list[dict[str, Any]]:
+        """Per job kind: how many job folders are done, corrupt, and how many jobs failed.
+
+        verify: re-hash every table instead of trusting the state record (``usable``).
+        """
         rows = []
         for kind in self.kinds():
             done = corrupt = 0
-            base = self.root / "jobs" / kind
-            for job in sorted(base.glob("*/*")) if base.is_dir() else []:
-                if self._usable(kind, job.name) is None:
-                    corrupt += 1
-                else:
+            for key in self._folder_names(kind):
+                if self.usable(kind, key, verify):
                     done += 1
+                else:
+                    corrupt += 1
             rows.append(
                 {"kind": kind, "done": done, "corrupt": corrupt, "failed": len(self.failures(kind))}
             )

@@ -15,7 +15,7 @@ WORK=$(mktemp -d /tmp/coro-regression.XXXXXX)
 STORE=$WORK/store
 ROBOTS=quad_00,quad_01,quad_02,quad_03,quad_04,hex_00,hex_01,hex_02,hex_03,hex_05
 "$CORO" run configs/quick.toml --store "$STORE" --out "$WORK/report" > "$WORK/run.log"
-"$CORO" pairs configs/quick.toml --store "$STORE" --robots "$ROBOTS" > "$WORK/pairs.log"
+"$CORO" pairs configs/quick.toml --store "$STORE" --robots "$ROBOTS" --gamma 10 > "$WORK/pairs.log"
 "$PY" scripts/fingerprint.py record "$STORE" "$WORK/fingerprint.json"
 if [[ "${1:-}" == "--record" ]]; then
   cp "$WORK/fingerprint.json" "$BASELINE"

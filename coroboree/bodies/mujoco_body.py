@@ -81,6 +81,36 @@ BAD_STATE_WARNINGS = np.array(
 )
 
 
+def _silence_mujoco_log() -> None:
+    """Turn off MuJoCo's own log: by default it prints every warning and appends it to
+    ``MUJOCO_LOG.TXT`` in the working directory. Its warnings still reach us, per episode,
+    through each ``MjData``'s warning counters (``MujocoBody.warning_counts``,
+    ``MujocoBody.instability``); its errors still raise ``mujoco.FatalError``."""
+    config_type = getattr(mujoco, "MjLogConfig", None)
+    if config_type is not None:  # MuJoCo >= 3.10: the default log handler's settings
+        config = config_type.get()
+        config.logto_file = False
+        config.logto_console = False
+        config.set()
+    else:  # older MuJoCo: a user warning callback replaces the default printing
+        mujoco.set_mju_user_warning(_ignore_warning)
+
+
+def _ignore_warning(message: str) -> None:
+    """The warning callback of older MuJoCo versions: the counters carry the warning."""
+
+
+_silence_mujoco_log()
+
+
+def warning_text(warning: int, info: int) -> str:
+    """MuJoCo's own text for a warning, without its closing "The simulation is unstable." and
+    full stop, e.g. "Nan, Inf or huge value in QACC at DOF 3"."""
+    text = mujoco.mju_warningText(int(warning), int(info)).strip()
+    text = text.removesuffix("The simulation is unstable.").strip()
+    return text.removesuffix(".")
+
+
 class MujocoArrays(NamedTuple):
     """What the compiled episode loop reads and writes of one body (views into its MjData).
 
@@ -308,6 +338,34 @@ class MujocoBody:
         return bool(
             kernels.unstable(d.qpos, d.qvel, self.qpos_adr, d.warning.number, BAD_STATE_WARNINGS)
         )
+
+    def warning_counts(self) -> dict[str, int]:
+        """How often each of MuJoCo's warnings was raised since the last ``reset``, by its
+        ``mjtWarning`` name (e.g. ``{"mjWARN_BADQACC": 1}``); only those raised."""
+        w = self.data.warning
+        return {
+            mujoco.mjtWarning(i).name: int(w[i].number) for i in range(len(w)) if w[i].number > 0
+        }
+
+    def instability(self) -> str:
+        """Why ``unstable()`` holds, in words: MuJoCo's bad-state warnings (its text with the
+        last DOF it named), else the first non-finite qpos or qvel entry, else the torso height."""
+        d = self.data
+        raised = [
+            "MuJoCo warning: " + warning_text(i, d.warning[i].lastinfo)
+            for i in BAD_STATE_WARNINGS
+            if d.warning[i].number > 0
+        ]
+        if raised:
+            return "; ".join(raised)
+        for name, values in (("qpos", d.qpos), ("qvel", d.qvel)):
+            bad = np.flatnonzero(~np.isfinite(values))
+            if len(bad):
+                return f"simulation unstable: non-finite {name}[{bad[0]}]"
+        z = float(d.qpos[self.qpos_adr + 2])
+        if z < 0.0:
+            return f"simulation unstable: torso centre below the floor (z = {z:.3g} m)"
+        return "simulation unstable"
 
     # -- extras -----------------------------------------------------------------------
 

@@ -58,3 +58,9 @@ class StandInBody:
 
     def unstable(self) -> bool:
         return False
+
+    def instability(self) -> str:
+        return "stable (no physics)"
+
+    def warning_counts(self) -> dict[str, int]:
+        return {}

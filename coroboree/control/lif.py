@@ -103,6 +103,13 @@ class LIFFeedback:
     Records per frame: S (N, m), weights (N, m; NaN before learning), zsub
     (2N) the feedback at substep resolution, threshold (N; NaN before
     homeostasis). ``__call__`` is the readable reference of :func:`lif_frame`.
+
+    The neuron, weight learning and homeostasis run for 100 < t < N−1
+    (Appendix A; the authors' ``t < nframes − k2`` guarded their s(t+1) look-up,
+    which this count treats as no event anyway). z_L itself is recorded, and
+    decays, at every frame after ``feedback_start`` up to the last: the authors'
+    code left the last frame of its preallocated trace at 0, so z_L dropped to 0
+    there and, in self-sync, the filter heard 0 in the stage's last frame.
     """
 
     def __init__(
@@ -201,11 +208,12 @@ class LIFFeedback:
                 st[0] = 0.0
             else:
                 st[0] *= self.leak
+        if t > p.feedback_start:  # z_L is recorded and decays through the last frame too
             for k in (0, 1):
                 self.zsub[2 * t + k] = st[2]
                 st[2] *= 1.0 - self.gamma_dt
-            if not self.learning and t > p.feedback_start + p.window:
-                self._homeostasis(t)
+        if active and not self.learning and t > p.feedback_start + p.window:
+            self._homeostasis(t)
         if self.learning:
             zt = self.teacher[t]
             if active:
@@ -282,22 +290,23 @@ def lif_frame(t, n, events, a, c, u):
             st[0] = 0.0
         else:
             st[0] *= c.leak
+    if t > c.start:
         for kk in range(2):
             a.zsub[2 * t + kk] = st[2]
             st[2] *= 1.0 - c.gamma_dt
-        if not c.learning and t > c.start + c.window:
-            total = 0.0
-            for q in range(t - c.window + 1, t + 1):
-                total += a.zsub[2 * q]
-            mean_z = total / c.window
-            if mean_z > c.k * c.e_mean:
-                st[1] += c.eta * (mean_z - c.k * c.e_mean)
-            elif mean_z < c.e_mean / c.k:
-                if c.published:
-                    st[1] += c.eta * (mean_z - c.e_mean / c.k)
-                else:
-                    st[1] += c.eta * (mean_z - c.e_mean) / c.k
-            a.threshold[t] = st[1]
+    if active and not c.learning and t > c.start + c.window:
+        total = 0.0
+        for q in range(t - c.window + 1, t + 1):
+            total += a.zsub[2 * q]
+        mean_z = total / c.window
+        if mean_z > c.k * c.e_mean:
+            st[1] += c.eta * (mean_z - c.k * c.e_mean)
+        elif mean_z < c.e_mean / c.k:
+            if c.published:
+                st[1] += c.eta * (mean_z - c.e_mean / c.k)
+            else:
+                st[1] += c.eta * (mean_z - c.e_mean) / c.k
+        a.threshold[t] = st[1]
     if c.learning:
         zt = a.teacher[t]
         if active:

@@ -78,6 +78,7 @@ def _run(params: dict[str, Any], seed: int) -> tuple[Robot, Trajectory]:
         ramp_frames=params["ramp_frames"],
         burn_in=params["burn_in"],
         label=robot.robot_id,
+        stage="free run",
     )
     return robot, traj
 

@@ -17,12 +17,13 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import metrics, schemas
+from coroboree import analysis, metrics, schemas
 from coroboree.pipeline.freerun import FreeRun, job_body, job_robot, load_free
+from coroboree.pipeline.jobs import Job
 from coroboree.robots import assemble
 from coroboree.seeds import key_seed
 from coroboree.social import ProtocolParams, StageRun, pair_measures, run_pair
-from coroboree.store import JobSpec, Store, job_spec
+from coroboree.store import JobRecord, JobSpec, Store, job_spec
 
 
 def pair_spec(
@@ -66,9 +67,9 @@ def sweep_spec(gamma: float, pair_keys: list[str], settings: dict[str, Any]) -> 
     )
 
 
-def trace_spec(pair: JobSpec) -> JobSpec:
-    """The pair-trace job of a pair job."""
-    return job_spec(schemas.PAIR_TRACE_KIND, {"pair": pair.key}, inputs={"pair": pair.key})
+def trace_spec(pair_key: str) -> JobSpec:
+    """The pair-trace job of the pair job ``pair_key``."""
+    return job_spec(schemas.PAIR_TRACE_KIND, {"pair": pair_key}, inputs={"pair": pair_key})
 
 
 def teacher_signal(
@@ -176,3 +177,55 @@ def compute_sweep(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
             raise RuntimeError(f"pair job {spec.inputs[name][:12]} is not done")
         tables.append(store.read_table(rec, "pair"))
     return {"pairs": pa.concat_tables(tables) if tables else schemas.PAIRS.empty_table()}
+
+
+def recorded_spec(rec: JobRecord) -> JobSpec:
+    """The spec of a done job, rebuilt from its key ingredients (its key is checked)."""
+    ing = rec.ingredients
+    spec = JobSpec(ing["kind"], ing["params"], ing["inputs"], version=ing["code_version"])
+    if spec.key != rec.key:
+        raise RuntimeError(f"the ingredients of {rec.path} do not give its key")
+    return spec
+
+
+def compute_trace(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
+    """The pair-trace job: the input pair run again, its time series; the rerun must give the
+    pair's stored row (the same key gives the same numbers)."""
+    rec = store.record(schemas.PAIR.name, spec.inputs["pair"])
+    if rec is None:
+        raise RuntimeError(f"pair job {spec.inputs['pair'][:12]} is not done")
+    row, traces = simulate_pair(recorded_spec(rec), store)
+    stored = store.read_table(rec, "pair").to_pylist()[0]
+    rerun = schemas.table_from_rows([row], schemas.PAIRS).to_pylist()[0]
+    differ = [k for k in stored if stored[k] != rerun[k] and not _both_nan(stored[k], rerun[k])]
+    if differ:
+        raise RuntimeError(f"the pair's rerun differs from its stored row in {differ}")
+    return {"trace": pair_trace_table(traces)}
+
+
+def _both_nan(a: Any, b: Any) -> bool:
+    return isinstance(a, float) and isinstance(b, float) and np.isnan(a) and np.isnan(b)
+
+
+def sweep_pair_keys(store: Store, sweep: JobRecord) -> dict[tuple[str, str], str]:
+    """(teacher, learner) → pair-job key, for the pairs of one of our sweep jobs."""
+    out = {}
+    for key in sweep.ingredients.get("inputs", {}).values():
+        rec = store.record(schemas.PAIR.name, key)
+        if rec is not None:
+            out[(str(rec.params["teacher_id"]), str(rec.params["learner_id"]))] = key
+    return out
+
+
+def telling_trace_jobs(store: Store, sweep: JobRecord) -> list[Job]:
+    """The pair-trace jobs of a sweep's telling pairs (``analysis.TELLING_RULE``)."""
+    pairs = store.read_table(sweep, "pairs").to_pandas()
+    keys = sweep_pair_keys(store, sweep)
+    jobs = []
+    for pick in analysis.telling_pairs(pairs).itertuples():
+        key = keys.get((pick.teacher, pick.learner))
+        if key is not None:
+            jobs.append(
+                Job(trace_spec(key), compute_trace, f"trace {pick.teacher}->{pick.learner}")
+            )
+    return jobs

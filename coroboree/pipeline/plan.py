@@ -15,8 +15,9 @@ import numpy as np
 from coroboree import schemas
 from coroboree.errors import CoroError
 from coroboree.pipeline import evolution as evo
+from coroboree.pipeline.analysis import analysis_spec
 from coroboree.pipeline.freerun import FreeRuns, FreeRunSettings, free_runs, free_spec
-from coroboree.pipeline.pairs import pair_spec, sweep_spec
+from coroboree.pipeline.pairs import pair_spec, recorded_spec, sweep_spec, telling_trace_jobs
 from coroboree.robots import Robot, robot_from_genes, robots_in_store
 from coroboree.seeds import derive_seed
 from coroboree.social import ProtocolParams
@@ -276,7 +277,7 @@ def stages(cfg: Any, store: Store) -> list[Stage]:
 
             kept = set(study_robot_ids(store) or ())
             robots = [r for r in robots if r.robot_id in kept] or None
-        imported = tuple(rec_spec(r) for r in store.iter_records(schemas.LEGACY_ROBOTS.name))
+        imported = tuple(recorded_spec(r) for r in store.iter_records(schemas.LEGACY_ROBOTS.name))
         note = "" if imported else "not imported yet (coro import-legacy)"
         out.append(Stage("import-legacy", imported, note))
     if robots is None:
@@ -297,11 +298,13 @@ def stages(cfg: Any, store: Store) -> list[Stage]:
         pairs = pair_specs(cfg, teachers, gamma, learners, keep)
         out.append(Stage(f"pairs Γ={gamma:g}", tuple(p.spec for p in pairs)))
         if pairs:
-            out.append(Stage(f"pair-sweep Γ={gamma:g}", (sweep_for(cfg, gamma, pairs),)))
+            sweep = sweep_for(cfg, gamma, pairs)
+            out.append(Stage(f"pair-sweep Γ={gamma:g}", (sweep,)))
+            rec = store.record(sweep.kind, sweep.key)
+            note = "" if rec is not None else "known once the sweep is done"
+            traces = () if rec is None else tuple(j.spec for j in telling_trace_jobs(store, rec))
+            out.append(Stage(f"pair-traces Γ={gamma:g}", traces, note))
+            out.append(
+                Stage(f"analysis Γ={gamma:g}", () if rec is None else (analysis_spec(rec),), note)
+            )
     return out
-
-
-def rec_spec(rec: Any) -> JobSpec:
-    """The spec of a done job, rebuilt from its stored ingredients."""
-    ing = rec.ingredients
-    return JobSpec(ing["kind"], ing["params"], ing["inputs"], version=ing["code_version"])

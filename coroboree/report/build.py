@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -20,6 +20,8 @@ import numpy as np
 import pandas as pd
 
 from coroboree import analysis, schemas, study
+from coroboree.pipeline import analysis as analysis_jobs
+from coroboree.pipeline.pairs import sweep_pair_keys
 from coroboree.report import figures, replication
 from coroboree.report.labels import FOOTNOTES, KIND_LABELS, STAT_LABELS, fmt_stat
 from coroboree.report.pairplot import plot_pair
@@ -82,12 +84,13 @@ def store_sweeps(store: Store) -> tuple[list[Sweep], list[str]]:
                 continue
             gammas = df["gamma"].dropna().unique() if len(df) else []
             gamma = float(gammas[0]) if len(gammas) else float(rec.params.get("gamma", np.nan))
-            sweep = Sweep(rec, df, gamma, None)
-            try:
-                sweep.stats = analysis.sweep_statistics(df)
-            except Exception as exc:  # a table the statistics cannot read still gets figures
-                sweep.notes.append(f"statistics not computed: {type(exc).__name__}: {exc}")
-            sweeps.append(sweep)
+            sweeps.append(Sweep(rec, df, gamma, None))
+    analysis_jobs.run_analyses(store, [s.rec for s in sweeps])
+    for sweep in sweeps:  # a sweep whose statistics cannot be computed still gets figures
+        sweep.stats = analysis_jobs.statistics(store, sweep.rec)
+        if sweep.stats is None:
+            why = analysis_jobs.failure(store, sweep.rec) or "the analysis job is unreadable"
+            sweep.notes.append(f"statistics not computed: {why}")
     order = {k: i for i, k in enumerate(SWEEP_KINDS)}
     sweeps.sort(key=lambda s: (order.get(s.rec.kind, 99), s.config, s.gamma, s.rec.key))
     legacy = [s for s in sweeps if s.legacy and np.isclose(s.gamma, PAPER_GAMMA)]
@@ -116,35 +119,85 @@ def load_trace(store: Store, rec: JobRecord) -> dict[str, np.ndarray]:
     return out
 
 
-def traced_pair(
-    store: Store, sweep: Sweep, traces: list[JobRecord]
-) -> tuple[dict[str, Any], dict[str, np.ndarray]] | None:
-    """The row and traces of the first of the sweep's pairs with a stored trace, if any."""
-    inputs = sweep.rec.ingredients.get("inputs", {})
-    position = {key: i for i, key in enumerate(inputs[n] for n in sorted(inputs))}
+@dataclass(frozen=True)
+class TracedPair:
+    """A pair of a sweep with a stored trace: why it is shown, its row and its time series."""
+
+    reason: str
+    row: dict[str, Any]
+    trace: dict[str, np.ndarray]
+
+    @property
+    def name(self) -> str:
+        return f"{self.row['teacher']} → {self.row['learner']}"
+
+
+def traced_pairs(store: Store, sweep: Sweep, traces: Mapping[str, JobRecord]) -> list[TracedPair]:
+    """The sweep's pairs with a stored trace: its telling pairs (``analysis.TELLING_RULE``) in
+    the rule's order, then any other traced pair (e.g. stored by ``coro learn``)."""
+    keys = sweep_pair_keys(store, sweep.rec)
     df = sweep.pairs
-    for trace_rec in traces:
-        pair_key = trace_rec.ingredients.get("inputs", {}).get("pair")
-        if pair_key not in position:
+    chosen = [
+        (pick.reason, pick.teacher, pick.learner)
+        for pick in analysis.telling_pairs(df).itertuples()
+    ]
+    picked = {(t, learner) for _, t, learner in chosen}
+    chosen += [("stored by coro learn", t, lr) for (t, lr) in sorted(keys) if (t, lr) not in picked]
+    out = []
+    for reason, t, learner in chosen:
+        trace_rec = traces.get(keys.get((t, learner), ""))
+        if trace_rec is None:
             continue
-        pair_rec = store.record(schemas.PAIR.name, pair_key)
-        if pair_rec is not None:
-            t, learner = pair_rec.params.get("teacher_id"), pair_rec.params.get("learner_id")
-            match = df[(df["teacher"] == t) & (df["learner"] == learner)]
-        elif len(df) == len(inputs):  # the sweep's rows follow its sorted input names
-            match = df.iloc[[position[pair_key]]]
-        else:
-            match = df.iloc[:0]
+        match = df[(df["teacher"] == t) & (df["learner"] == learner)]
         if match.empty:
             sweep.notes.append(f"the trace {trace_rec.key[:12]} matches no row of the sweep")
             continue
-        t, learner = match.iloc[0]["teacher"], match.iloc[0]["learner"]
         row = {k: (None if _missing(v) else v) for k, v in match.iloc[0].to_dict().items()}
         try:
-            return row, load_trace(store, trace_rec)
+            out.append(TracedPair(reason, row, load_trace(store, trace_rec)))
         except StoreError as exc:
             sweep.notes.append(f"the trace of {t} → {learner} is unreadable: {exc}")
-    return None
+    return out
+
+
+def first_of_each_reason(traced: list[TracedPair]) -> set[int]:
+    """Positions of the first traced pair of each reason (those get a detail figure)."""
+    first: dict[str, int] = {}
+    for i, tp in enumerate(traced):
+        first.setdefault(tp.reason, i)
+    return set(first.values())
+
+
+def telling_table(traced: list[TracedPair], drawn: set[int], anchor: str) -> str:
+    """The traced pairs of a sweep as a table: why each was chosen and its successes; the pairs
+    in ``drawn`` link to their detail figure."""
+
+    def name(i: int, tp: TracedPair) -> str:
+        if i in drawn:
+            return f'<a href="{esc(anchor)}{i}.png">{esc(tp.name)}</a>'
+        return esc(tp.name)
+
+    def mark(row: dict[str, Any], stage: str) -> str:
+        free, target = row.get(f"d_{stage}_free"), row.get(f"d_{stage}_target")
+        if free is None or target is None:
+            return "—"
+        return "yes" if free > target else "no"
+
+    rows = "".join(
+        f"<tr><td>{name(i, tp)}</td><td>{esc(tp.reason)}</td>"
+        f"<td>{esc(tp.row['teacher_morphology'])} → {esc(tp.row['learner_morphology'])}</td>"
+        f"<td>{mark(tp.row, 'sync')}</td><td>{mark(tp.row, 'learn')}</td></tr>"
+        for i, tp in enumerate(traced)
+    )
+    return (
+        "<h3>The pairs whose time series are stored</h3>"
+        f'<p class="foot">Chosen by this rule: {esc(analysis.TELLING_RULE)}</p>'
+        "<table><tr><th>pair</th><th>why</th><th>morphologies</th><th>sync success</th>"
+        f"<th>learned success</th></tr>{rows}</table>"
+        '<p class="foot">Linked: the first pair of each kind, drawn in detail below; every '
+        "listed pair's time series is in the store (<code>coro sql</code>, view "
+        "<code>pair_traces</code>), and <code>coro learn TEACHER LEARNER --plot</code> draws any.</p>"
+    )
 
 
 def _missing(v: Any) -> bool:
@@ -230,7 +283,9 @@ MATRIX_CAPTION = (
 )
 
 
-def sweep_section(store: Store, sweep: Sweep, traces: list[JobRecord], render: Renderer) -> str:
+def sweep_section(
+    store: Store, sweep: Sweep, traces: Mapping[str, JobRecord], render: Renderer
+) -> str:
     """The HTML of one sweep's section; draws its figures."""
     df = sweep.pairs
     kept = analysis.kept_pairs(df) if len(df) and "mean_input" in df else df.iloc[:0]
@@ -284,22 +339,22 @@ def sweep_section(store: Store, sweep: Sweep, traces: list[JobRecord], render: R
         lambda p: figures.plot_transmission(kept, p),
     )
     parts += [_summary(sweep, kept), fig2, fig4, fig5]
-    traced = (
-        traced_pair(store, sweep, traces) if sweep.rec.kind != schemas.LEGACY_PAIRS.name else None
-    )
+    traced = traced_pairs(store, sweep, traces) if not sweep.legacy else []
     supp = []
-    if traced is None:
+    if not traced:
         why = (
             "the study's published data hold no time series"
-            if sweep.rec.kind == schemas.LEGACY_PAIRS.name
+            if sweep.legacy
             else "no pair-trace job of this sweep's pairs is in the store "
-            "(<code>coro learn TEACHER LEARNER</code> stores one)"
+            "(<code>coro pairs</code> stores those of its telling pairs; "
+            "<code>coro learn TEACHER LEARNER</code> one)"
         )
         parts.append(f'<div class="skipped"><b>Fig. 3 and Fig. 6A</b>: not drawn — {why}.</div>')
     else:
-        row, trace = traced
-        pair = f"{esc(row['teacher'])} → {esc(row['learner'])}"
-        parts.append(f"<h3>One pair: {pair}</h3>")
+        head = traced[0]
+        row, trace = head.row, head.trace
+        pair = esc(head.name)
+        parts.append(f"<h3>One pair: {pair} ({esc(head.reason)})</h3>")
         parts.append(
             render(
                 f"{base}-fig6a",
@@ -325,16 +380,21 @@ def sweep_section(store: Store, sweep: Sweep, traces: list[JobRecord], render: R
                 lambda p: figures.plot_switching(kept, row, trace, p),
             )
         )
-        supp.append(
-            render(
-                f"{base}-pair",
-                f"Supplementary — {row['teacher']} → {row['learner']} in detail",
-                "Autocorrelations, the learned feedback against the teacher's input (last 5 s), "
-                "the feedback weights during weight learning (Eq. 10) and the homeostatic "
-                "threshold in the self-synchronised stage (Eq. 11).",
-                lambda p: plot_pair(row, trace, p),
+        drawn = first_of_each_reason(traced)
+        parts.append(telling_table(traced, drawn, f"{base}-pair"))
+        for i, tp in enumerate(traced):
+            if i not in drawn:
+                continue
+            supp.append(
+                render(
+                    f"{base}-pair{i}",
+                    f"Supplementary — {tp.name} in detail ({tp.reason})",
+                    "Autocorrelations, the learned feedback against the teacher's input (last "
+                    "5 s), the feedback weights during weight learning (Eq. 10) and the "
+                    "homeostatic threshold in the self-synchronised stage (Eq. 11).",
+                    lambda p, tp=tp: plot_pair(tp.row, tp.trace, p),
+                )
             )
-        )
     supp.insert(
         0,
         render(
@@ -509,7 +569,10 @@ def build_report(store: Store, out_dir: Path) -> Path:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     sweeps, load_notes = store_sweeps(store)
-    traces = list(store.iter_records(schemas.PAIR_TRACE_KIND.name))
+    traces = {
+        str(rec.ingredients.get("inputs", {}).get("pair", "")): rec
+        for rec in store.iter_records(schemas.PAIR_TRACE_KIND.name)
+    }
     render = Renderer(out_dir)
     toc: list[tuple[str, str]] = [("statistics", "Statistics: the paper, the study's data, ours")]
     body: list[str] = []

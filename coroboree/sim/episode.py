@@ -8,8 +8,8 @@ advance the controller, send its joint targets, advance the body.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from dataclasses import dataclass
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -33,7 +33,8 @@ Feedback = Callable[[int, np.ndarray], tuple[float, float]]
 
 
 class SimulationError(CoroError):
-    """The physics went unstable (NaN, or the body fell through the floor)."""
+    """The physics went unstable (a MuJoCo bad-state warning, NaN, or the body fell through the
+    floor); the message names the cause, the robot, the stage and the frame."""
 
 
 class StepDetector:
@@ -80,7 +81,10 @@ class Trajectory:
     the filter's output to the CPG in the frame's last substep; filter_input
     (N, 2) the two substeps' input; actions (N, 3m) joint targets (rad);
     height (N,) normalised by the standing height; side_tilt, front_tilt,
-    heading (N,) rad; x, y (N,) m.
+    heading (N,) rad; x, y (N,) m. mujoco_warnings: how often each of MuJoCo's
+    warnings was raised in the episode (``mjtWarning`` name → count, only those
+    raised; empty for a clean run): the warnings that do not make an episode
+    unstable end up here instead of in MuJoCo's log file.
     """
 
     events: np.ndarray
@@ -95,6 +99,7 @@ class Trajectory:
     heading: np.ndarray
     x: np.ndarray
     y: np.ndarray
+    mujoco_warnings: dict[str, int] = field(default_factory=dict)
 
     @property
     def n_frames(self) -> int:
@@ -133,6 +138,27 @@ def _schedule(value: float | np.ndarray, n: int, name: str) -> np.ndarray:
 
 ENGINES = ("auto", "python", "compiled")
 
+#: An episode's stage name, or its stages as (first frame, name) pairs in frame order.
+StageNames = str | Sequence[tuple[int, str]]
+
+
+def stage_at(stage: StageNames, frame: int) -> str:
+    """The name of the stage ``frame`` belongs to ("" when none is given)."""
+    if isinstance(stage, str):
+        return stage
+    name = ""
+    for first, label in stage:
+        if frame >= first:
+            name = label
+    return name
+
+
+def unstable_message(reason: str, label: str, stage: StageNames, frame: int) -> str:
+    """The one line of a SimulationError: the cause, then robot, stage and frame."""
+    name = stage_at(stage, frame)
+    where = f"robot {label}" + (f", stage {name}" if name else "") + f", frame {frame}"
+    return f"{reason} ({where})"
+
 
 def compiled_supported(controller: Controller, body: Body, feedback: Feedback | None) -> bool:
     """Whether the compiled loop can run this episode (MuJoCo body, numba controller, LIF or no feedback)."""
@@ -161,6 +187,7 @@ def run_episode(
     feedback: Feedback | None = None,
     burn_in: int = BURN_IN_SUBSTEPS,
     label: str = "robot",
+    stage: StageNames = "",
     engine: str = "auto",
 ) -> Trajectory:
     """Run ``controller`` on ``body`` for ``n_frames`` frames and return the trajectory.
@@ -172,8 +199,9 @@ def run_episode(
     controller restarts from ``seed`` with a burn-in at the first drive value;
     a lossy step sensor draws its numbers from ``derive_seed(seed, "step-sensor")``.
     engine: "python" (the readable loop), "compiled" (MuJoCo bodies only) or
-    "auto" (compiled where supported). Raises SimulationError naming
-    ``label`` and the frame if the physics goes unstable.
+    "auto" (compiled where supported). Raises SimulationError naming the
+    cause (e.g. MuJoCo's warning), the robot ``label``, the ``stage`` (a name,
+    or (first frame, name) pairs) and the frame if the physics goes unstable.
     """
     if n_frames <= 0:
         raise ValueError(f"an episode needs a positive number of frames, got {n_frames}")
@@ -226,9 +254,7 @@ def run_episode(
             controller, body, u, drive_s, dir_s, ramp_frames, feedback, uniforms, out
         )
     if failed >= 0:
-        raise SimulationError(
-            f"{label}: simulation unstable at frame {failed} (NaN state, MuJoCo reset or body below the floor)"
-        )
+        raise SimulationError(unstable_message(body.instability(), label, stage, failed))
     state = out["state"]
     return Trajectory(
         events=out["events"],
@@ -243,6 +269,7 @@ def run_episode(
         heading=state[:, 3],
         x=state[:, 4],
         y=state[:, 5],
+        mujoco_warnings=body.warning_counts(),
     )
 
 

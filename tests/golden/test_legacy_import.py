@@ -166,3 +166,22 @@ def test_analyze_reports_a_corrupt_table_with_its_path(imported, tmp_path):
     (path,) = list((store / "jobs" / "legacy-pairs").rglob("pairs.parquet"))
     path.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
     assert_one_line_error(coro("analyze", "--store", str(store)), str(path), "corrupt")
+
+
+def test_a_folder_laid_out_as_the_authors_repository_imports_as_it_is(
+    legacy_dir, imported, tmp_path
+):
+    """The authors' repository (github.com/aszorko/COROBOREES, branch Paper4) keeps the data in
+    its CPG folder beside the code: that folder, with its other files, imports unchanged."""
+    cpg = tmp_path / "COROBOREES" / "CPG"
+    cpg.mkdir(parents=True)
+    for name in ("paper2_data", "hexdata", "paper4_data"):
+        (cpg / name).symlink_to(legacy_dir / name, target_is_directory=True)
+    (cpg / "matsuoka_quad.py").write_text("# the authors' code lives here too\n")
+    (cpg / "unitytest").mkdir()
+    store = tmp_path / "store"
+    r = coro("import-legacy", str(cpg), "--store", str(store))
+    assert r.returncode == 0, r.stderr
+    assert "robots: 36" in r.stdout and "2 job(s) written" in r.stdout
+    keys = lambda root: sorted(p.name for p in (root / "jobs").glob("legacy-*/*/*"))  # noqa: E731
+    assert keys(store) == keys(imported)

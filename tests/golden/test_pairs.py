@@ -97,7 +97,9 @@ def test_failed_pair_is_recorded_and_retried_only_with_resume(config, tmp_path, 
     assert calls == [] and not res.ok
     monkeypatch.setattr(pairs, "simulate_pair", lambda *a: (calls.append("retry"), real(*a))[1])
     res = api.run_pairs(cfg, st, source=ROBOTS, resume=True)
-    assert calls == ["retry"] and res.ok and res.sweeps[0].sweep_key is not None
+    assert res.ok and res.sweeps[0].sweep_key is not None
+    # the failed pair once, then once more per trace job of the now whole sweep's telling pairs
+    assert calls == ["retry"] * (1 + res.sweeps[0].traces.ran) and res.sweeps[0].traces.ran > 0
 
 
 def test_learn_one_pair_with_its_figure(config, tmp_path):
@@ -122,12 +124,12 @@ def test_learn_one_pair_with_its_figure(config, tmp_path):
     [
         (["pairs", "{cfg}", "--robots", "quad_01,nobody"], "unknown robot 'nobody'"),
         (["pairs", "{cfg}", "--robots", "quad_01,quad_01"], "lists a robot twice"),
-        (["pairs", "{cfg}", "--robots", ROBOTS, "--gamma", "0"], "Γ must be positive"),
+        (["pairs", "{cfg}", "--robots", ROBOTS, "--gamma", "0"], "Γ must be a positive finite"),
         (["pairs", "{cfg}", "--robots", ROBOTS, "--gamma", "ten"], "--gamma expects numbers"),
         (["learn", "quad_01", "quad_01", "--config", "{cfg}"], "the same robot"),
         (
             ["learn", "quad_01", "hex_03", "--config", "{cfg}", "--gamma", "-1"],
-            "Γ must be positive",
+            "--gamma must be in (0, ∞)",
         ),
     ],
 )

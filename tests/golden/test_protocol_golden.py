@@ -41,6 +41,16 @@ def _run_case(reference_dir, manifest, index: int, homeostasis: str):
     return case, ref, run
 
 
+def _same_feedback(fb, ref_zsub):
+    """z_L equal to the authors' at every substep but the last frame's two, which their code
+    left at 0 (its preallocated trace; the neuron is off at t = N−1); ours holds z_L there,
+    decaying from the frame before."""
+    np.testing.assert_allclose(fb.zsub[:-2], ref_zsub[:-2], rtol=0, atol=TOL)
+    assert list(ref_zsub[-2:]) == [0.0, 0.0]
+    carried = fb.zsub[-3] * (1.0 - fb.gamma_dt)
+    assert list(fb.zsub[-2:]) == [carried, carried * (1.0 - fb.gamma_dt)]
+
+
 @pytest.mark.parametrize("index", range(10))
 def test_protocol_case(reference_dir, manifest, index):
     case, ref, run = _run_case(reference_dir, manifest, index, "published")
@@ -63,11 +73,11 @@ def test_protocol_case(reference_dir, manifest, index):
     np.testing.assert_allclose(
         wl.weights.T, ref["wl_weights_vs_time"], rtol=0, atol=TOL
     )  # NaNs must match
-    np.testing.assert_allclose(wl.zsub, ref["wl_feedback"], rtol=0, atol=TOL)
+    _same_feedback(wl, ref["wl_feedback"])
     np.testing.assert_allclose(wl.w, case["final_weights"], rtol=0, atol=TOL)
     np.testing.assert_array_equal(sensors_of(run.selfsync.trajectory).T, ref["ss_sensors"])
     np.testing.assert_array_equal(ss.S.T, ref["ss_S"])
-    np.testing.assert_allclose(ss.zsub, ref["ss_feedback"], rtol=0, atol=TOL)
+    _same_feedback(ss, ref["ss_feedback"])
     np.testing.assert_allclose(ss.threshold, ref["ss_threshold_vs_time"], rtol=0, atol=TOL)
 
 

@@ -135,7 +135,7 @@ def test_random_controllers_neither_explode_nor_sink(morph):
 def test_an_unstable_simulation_raises_with_robot_and_frame():
     params = dataclasses.replace(body_params("quad"), kp=1e9)
     body = MujocoBody("quad", params)
-    with pytest.raises(SimulationError, match=r"stiff-quad: simulation unstable at frame \d+"):
+    with pytest.raises(SimulationError, match=r"\(robot stiff-quad, frame \d+\)$"):
         run_episode(Controller(_spec("quad", 14)), body, 400, seed=1, label="stiff-quad")
 
 
@@ -148,7 +148,7 @@ def test_both_loops_stop_at_the_same_unstable_frame(kp):
     for engine in ("python", "compiled"):
         with pytest.raises(SimulationError) as err:
             run_episode(Controller(_spec("quad", 14)), body, 400, seed=1, engine=engine)
-        frames.append(int(str(err.value).split("frame ")[1].split()[0]))
+        frames.append(int(str(err.value).split("frame ")[1].rstrip(")")))
         assert body.unstable()
     assert frames[0] == frames[1] < 399
     body.reset()

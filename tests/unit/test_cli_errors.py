@@ -119,7 +119,7 @@ def test_sim_bad_robots(tmp_path, robots, store):
     assert_one_line_error(coro("sim", str(high), "--store", str(store)), "outside 0..10")
     assert_one_line_error(
         coro("sim", str(robots[0]), "--seconds", "0", "--store", str(store)),
-        "duration must be positive",
+        "--seconds must be in (0, ∞), got 0",
     )
     assert snapshot(store) == before
 
@@ -133,3 +133,50 @@ def test_sim_prints_the_summary(robots, tmp_path):
     for word in ("distance", "speed", "mean height", "period", "stability", "steps/period"):
         assert word in r.stdout
     assert png.read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["sim", "quad_01", "--drive", "nan"], "--drive must be a finite number, got nan"),
+        (["sim", "quad_01", "--drive", "inf"], "--drive must be a finite number"),
+        (["sim", "quad_01", "--drive", "2.5"], "--drive must be in (0, 2]"),
+        (["sim", "quad_01", "--drive", "0"], "--drive must be in (0, 2]"),
+        (["sim", "quad_01", "--seconds", "-3"], "--seconds must be in (0, ∞)"),
+        (["sim", "quad_01", "--seconds", "-inf"], "--seconds must be a finite number"),
+        (["sim", "quad_01", "--direction", "nan"], "--direction must be a finite number"),
+        (["sim", "quad_01", "--seed", "-1"], "--seed must be in [0, ∞)"),
+        (["learn", "quad_01", "hex_03", "--gamma", "nan"], "--gamma must be a finite number"),
+        (["learn", "quad_01", "hex_03", "--gamma", "-10"], "--gamma must be in (0, ∞)"),
+        (["pairs", "configs/quick.toml", "--gamma", "10,inf"], "Γ must be a positive finite"),
+        (["pairs", "configs/quick.toml", "--gamma", "nan"], "Γ must be a positive finite"),
+        (["pairs", "configs/quick.toml", "--workers", "0"], "--workers must be in [1, ∞)"),
+        (["bench", "pairs", "--pairs", "0"], "--pairs must be in [1, ∞)"),
+        (["bench", "bodies", "--seconds", "nan"], "--seconds must be a finite number"),
+    ],
+)
+def test_numbers_that_are_not_numbers_are_refused_before_any_work(tmp_path, args, needle):
+    store = tmp_path / "store"
+    assert_one_line_error(coro(*args, "--store", str(store)), needle)
+    assert not store.exists()  # nothing was written, not even the store's folder
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[protocol]\nseconds = -60.0\n", "protocol.seconds"),
+        ("[protocol]\ngammas = [10.0, 0.0]\n", "protocol.gammas"),
+        ("[protocol]\ndrive = nan\n", "protocol.drive: expected a finite number"),
+        ("[protocol]\ngammas = [inf]\n", "protocol.gammas[0]: expected a finite number"),
+        ("[runner]\nworkers = 0\n", "runner.workers"),
+        ("[evolution]\npopulation = 0\n", "evolution.population"),
+        ("[evolution]\nstage_seconds = -inf\n", "evolution.stage_seconds"),
+        ("[filter_evolution]\nseconds = 0.0\n", "filter_evolution.seconds"),
+    ],
+)
+def test_config_values_that_make_no_sense_are_refused(tmp_path, text, needle):
+    config = tmp_path / "bad.toml"
+    config.write_text('name = "bad"\n' + text)
+    store = tmp_path / "store"
+    assert_one_line_error(coro("record-free", str(config), "--store", str(store)), needle)
+    assert not store.exists()

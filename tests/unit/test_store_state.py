@@ -1,0 +1,215 @@
+"""The store's state record: status skips the sha256 of tables that stat as when verified,
+finds truncated or rewritten tables anyway, and a bad record only means hashing again."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pyarrow as pa
+import pytest
+
+import coroboree.store as store_module
+from coroboree.store import STATE_COMPACT_LINES, JobSpec, Store, StoreError, file_signature
+from tests.conftest import coro
+
+SPEC = JobSpec("demo", {"x": 1})
+
+
+def _table(n: int = 50) -> pa.Table:
+    return pa.table({"a": list(range(n)), "b": [0.5 * i for i in range(n)]})
+
+
+@pytest.fixture
+def hashes(monkeypatch) -> list[str]:
+    """The files sha256_file hashes from now on."""
+    seen: list[str] = []
+    real = store_module.sha256_file
+
+    def counting(path):
+        seen.append(str(path))
+        return real(path)
+
+    monkeypatch.setattr(store_module, "sha256_file", counting)
+    return seen
+
+
+def _corrupt_in_place(path) -> None:
+    """Flip one byte; size and mtime (restored with os.utime) stay the same."""
+    st = os.stat(path)
+    data = bytearray(path.read_bytes())
+    data[len(data) // 2] ^= 0xFF
+    path.write_bytes(bytes(data))
+    os.utime(path, ns=(st.st_atime_ns, st.st_mtime_ns))
+    assert os.stat(path).st_size == st.st_size and os.stat(path).st_mtime_ns == st.st_mtime_ns
+
+
+def test_status_uses_the_record(tmp_path, hashes):
+    Store(tmp_path).write_job(SPEC, {"t": _table(), "u": _table(3)})
+    hashes.clear()
+    assert Store(tmp_path).status(SPEC) == "done"
+    assert hashes == []  # write_job recorded what it hashed
+    (tmp_path / "state" / "demo.jsonl").unlink()
+    assert Store(tmp_path).status(SPEC) == "done" and len(hashes) == 2
+    hashes.clear()
+    assert Store(tmp_path).status(SPEC) == "done"
+    assert Store(tmp_path).summary()[0]["done"] == 1
+    assert hashes == []
+    assert Store(tmp_path).status(SPEC, verify=True) == "done" and len(hashes) == 2
+
+
+def test_only_the_changed_table_is_hashed_again(tmp_path, hashes):
+    rec = Store(tmp_path).write_job(SPEC, {"t": _table(), "u": _table(3)})
+    path = rec.path / "u.parquet"
+    path.write_bytes(path.read_bytes())  # same bytes, new mtime
+    hashes.clear()
+    assert Store(tmp_path).status(SPEC) == "done"
+    assert hashes == [str(path)]
+    hashes.clear()
+    assert Store(tmp_path).status(SPEC) == "done" and hashes == []
+
+
+def test_truncated_table_is_corrupt_without_verify(tmp_path):
+    rec = Store(tmp_path).write_job(SPEC, {"t": _table()})
+    path = rec.path / "t.parquet"
+    path.write_bytes(path.read_bytes()[:-10])
+    assert Store(tmp_path).status(SPEC) == "corrupt"
+    assert Store(tmp_path).summary()[0]["corrupt"] == 1
+    path.unlink()
+    assert Store(tmp_path).status(SPEC) == "corrupt"
+
+
+def test_same_size_rewrite_with_restored_mtime(tmp_path):
+    rec = Store(tmp_path).write_job(SPEC, {"t": _table()})
+    _corrupt_in_place(rec.path / "t.parquet")
+    assert Store(tmp_path).status(SPEC, verify=True) == "corrupt"
+    assert Store(tmp_path).status(SPEC) == "corrupt"  # the ctime still moved
+
+
+def _hide_corruption(st: Store, rec) -> None:
+    """Corrupt table t as if the flip had left its ctime alone too: the state record then
+    matches the file's stat (what bit rot does)."""
+    path = rec.path / "t.parquet"
+    _corrupt_in_place(path)
+    entry = {**st._state("demo")[SPEC.key], "key": SPEC.key}
+    entry["tables"] = {"t": [*file_signature(path), rec.done["tables"]["t"]["sha256"]]}
+    st._record_state("demo", entry)
+
+
+def test_what_stat_cannot_see_verify_and_reading_find(tmp_path):
+    """The trade-off: bytes that change with size and every timestamp unchanged are missed by
+    plain status; --verify and read_table find them, and then status does too."""
+    st = Store(tmp_path)
+    rec = st.write_job(SPEC, {"t": _table()})
+    _hide_corruption(st, rec)
+    assert Store(tmp_path).status(SPEC) == "done"
+    assert Store(tmp_path).status(SPEC, verify=True) == "corrupt"
+    assert Store(tmp_path).status(SPEC) == "corrupt"  # --verify dropped the job's record
+
+    st.write_job(SPEC, {"t": _table()})  # quarantines the corrupt folder, writes it anew
+    rec = st.record("demo", SPEC.key)
+    _hide_corruption(st, rec)
+    assert Store(tmp_path).summary()[0]["corrupt"] == 0
+    with pytest.raises(StoreError, match="checksum"):
+        Store(tmp_path).read_table(rec, "t")
+    assert Store(tmp_path).summary()[0]["corrupt"] == 1  # reading dropped it
+
+
+def test_verify_from_the_command_line(tmp_path):
+    st = Store(tmp_path)
+    _hide_corruption(st, st.write_job(SPEC, {"t": _table()}))
+
+    def counts(*flags: str) -> list[str]:
+        r = coro("status", "--store", str(tmp_path), *flags)
+        assert r.returncode == 0, r.stderr
+        return r.stdout.splitlines()[-1].split()
+
+    assert counts() == ["demo", "1", "0", "0"]
+    assert counts("--verify") == ["demo", "0", "1", "0"]
+    assert counts() == ["demo", "0", "1", "0"]
+
+
+def test_pipeline_status_verify(tmp_path, monkeypatch):
+    from coroboree import api
+    from coroboree.pipeline import plan
+
+    st = Store(tmp_path)
+    _hide_corruption(st, st.write_job(SPEC, {"t": _table()}))
+    monkeypatch.setattr(plan, "stages", lambda cfg, store: [plan.Stage("demo", (SPEC,))])
+    (row,) = api.pipeline_status(None, Store(tmp_path))
+    assert (row["done"], row["corrupt"]) == (1, 0)
+    (row,) = api.pipeline_status(None, Store(tmp_path), verify=True)
+    assert (row["done"], row["corrupt"]) == (0, 1)
+
+
+@pytest.mark.parametrize(
+    "garbage",
+    [
+        b"\xff\xfe\x00 not text\n",
+        b"0123456789abcdef {not json}\n",
+        b'{"key": "abc"}\n',  # no checksum
+        b'0123456789abcdef {"key": "' + SPEC.key.encode() + b'"}\n',  # a wrong one
+        b"",
+    ],
+)
+def test_a_corrupt_state_record_is_ignored(tmp_path, hashes, garbage):
+    Store(tmp_path).write_job(SPEC, {"t": _table()})
+    (tmp_path / "state" / "demo.jsonl").write_bytes(garbage)
+    hashes.clear()
+    assert Store(tmp_path).status(SPEC) == "done" and len(hashes) == 1
+    hashes.clear()
+    assert Store(tmp_path).status(SPEC) == "done" and hashes == []
+
+
+def test_malformed_entries_with_a_valid_checksum_are_ignored(tmp_path, hashes):
+    Store(tmp_path).write_job(SPEC, {"t": _table()})
+    path = tmp_path / "state" / "demo.jsonl"
+    for entry in (
+        {"key": SPEC.key, "done": "x", "tables": [1]},
+        {"key": SPEC.key, "done": None, "ingredients": {}, "tables": {"t": "zz"}},
+        {"key": SPEC.key},
+    ):
+        path.write_text(store_module._state_line(entry))
+        hashes.clear()
+        assert Store(tmp_path).status(SPEC) == "done" and len(hashes) == 1
+
+
+def test_an_unwritable_state_record_is_no_error(tmp_path):
+    Store(tmp_path).write_job(SPEC, {"t": _table()})
+    path = tmp_path / "state" / "demo.jsonl"
+    path.unlink()
+    path.mkdir()  # neither readable nor writable as a file
+    assert Store(tmp_path).status(SPEC) == "done"
+    assert Store(tmp_path).summary()[0]["done"] == 1
+
+
+def test_a_stale_record_is_compacted(tmp_path, hashes):
+    Store(tmp_path).write_job(SPEC, {"t": _table()})
+    path = tmp_path / "state" / "demo.jsonl"
+    path.write_text(path.read_text() * STATE_COMPACT_LINES)
+    hashes.clear()
+    assert Store(tmp_path).status(SPEC) == "done" and hashes == []
+    assert len(path.read_text().splitlines()) == 1
+
+
+WRITER = r"""
+import sys
+import pyarrow as pa
+from coroboree.store import JobSpec, Store
+
+st = Store(sys.argv[1])
+for i in range(25):
+    st.write_job(JobSpec("demo", {"w": int(sys.argv[2]), "i": i}), {"t": pa.table({"a": [i]})})
+"""
+
+
+def test_several_writers_at_once(tmp_path, hashes):
+    procs = [
+        subprocess.Popen([sys.executable, "-c", WRITER, str(tmp_path), str(w)]) for w in range(4)
+    ]
+    assert [p.wait(timeout=120) for p in procs] == [0, 0, 0, 0]
+    specs = [JobSpec("demo", {"w": w, "i": i}) for w in range(4) for i in range(25)]
+    st = Store(tmp_path)
+    assert [st.status(s) for s in specs] == ["done"] * 100
+    assert hashes == [] and len(st._state("demo")) == 100
