@@ -461,3 +461,20 @@ def gc_plan(plan: Any, freed: int | None, paths: bool) -> None:
         for item in plan.kept if paths else []:
             echo(f"    {item.path}  ({item.category})")
     echo("done jobs and failed records are never removed by gc")
+
+
+def society_rounds(store: Any, res: Any) -> None:
+    """Per round of a society: adoptions, diversity and the largest lineage."""
+    from coroboree import schemas
+
+    echo(f"society of {len(res.members)} robots, {len(res.rounds) - 1} rounds")
+    echo("round  learned  adopted  period clusters  mean d    largest lineage")
+    for key in res.rounds:
+        rec = store.record(schemas.SOCIETY_ROUND.name, key)
+        row = store.read_table(rec, "summary").to_pylist()[0]
+        echo(
+            f"{row['round']:>5}  {row['successes']:>7}  {row['adopted']:>7}  "
+            f"{row['period_clusters']:>15}  {row['mean_pairwise_d']:.4f}  "
+            f"{row['largest_origin']} ({row['largest_size']})"
+        )
+    echo(f"last round: job {res.rounds[-1][:12]}")

@@ -235,6 +235,12 @@ ResumeEvoOpt = Annotated[
     bool,
     typer.Option("--resume", help="Continue interrupted runs from their last whole generation."),
 ]
+ImpulseOpt = Annotated[
+    float | None,
+    typer.Option(
+        "--impulse", help="A sound teacher's z_raw per onset (default 50, as per step event)."
+    ),
+]
 
 
 # --- the study's data and statistics --------------------------------------------------------
@@ -378,6 +384,14 @@ def pairs(
     resume: Annotated[
         bool, typer.Option("--resume", help="Also retry pairs that failed before.")
     ] = False,
+    teachers_wav: Annotated[
+        Path | None,
+        typer.Option(
+            "--teachers-wav",
+            help="Instead of the robots as teachers: every WAV in this folder teaches every learner of the robot set (one sound sweep per Γ).",
+        ),
+    ] = None,
+    impulse: ImpulseOpt = None,
 ) -> None:
     """Every teacher x learner pair through the learning protocol, one job per pair; done pairs are skipped."""
     from coroboree import api
@@ -392,6 +406,15 @@ def pairs(
             raise CoroError(f"--gamma expects numbers like 5,10,15,20, got {gamma!r}") from None
         if not gammas:
             raise CoroError("--gamma lists no value")
+    if teachers_wav is not None:
+        from coroboree.cli import sound_format
+
+        res = api.run_sound_pairs(
+            cfg, st, teachers_wav, gammas, robots, resume, impulse, TqdmProgress()
+        )
+        if not sound_format.sound_pairs(st, res):
+            raise typer.Exit(1)
+        return
     result = api.run_pairs(cfg, st, gammas, robots, resume, TqdmProgress())
     fmt.free_tables(result.free)
     bad = fmt.report_failures(result.free.report, "free run")
@@ -412,25 +435,185 @@ def pairs(
 @command("learn")
 def learn(
     opts: Options,
-    teacher: Annotated[str, typer.Argument(help="Teacher robot id (or genotype file).")],
-    learner: Annotated[str, typer.Argument(help="Learner robot id (or genotype file).")],
+    teacher: Annotated[
+        str,
+        typer.Argument(
+            help="Teacher robot id (or genotype file); with --teacher-wav, the learner."
+        ),
+    ],
+    learner: Annotated[
+        str | None,
+        typer.Argument(help="Learner robot id (or genotype file)."),
+    ] = None,
     config: ConfigOpt = None,
     gamma: Annotated[float, typer.Option("--gamma", help="LIF decay Γ, 1/s.")] = 10.0,
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Write the pair's figure to this PNG.")
     ] = None,
+    teacher_wav: Annotated[
+        Path | None,
+        typer.Option(
+            "--teacher-wav",
+            help="A WAV as the teacher (its onsets, coro listen); then give only LEARNER.",
+        ),
+    ] = None,
+    impulse: ImpulseOpt = None,
 ) -> None:
     """One teacher-learner pair through the protocol, with its autocorrelations, feedback, weights and threshold."""
     from coroboree import api
+    from coroboree.errors import CoroError
 
     cfg, st = opts.config(config)
-    out = api.learn_pair(cfg, st, teacher, learner, gamma)
+    if teacher_wav is not None:
+        if learner is not None:
+            raise CoroError("with --teacher-wav give only the LEARNER")
+        out = api.learn_from_sound(cfg, st, teacher_wav, teacher, gamma, impulse)
+    elif learner is None:
+        raise CoroError("give TEACHER and LEARNER (or --teacher-wav FILE LEARNER)")
+    elif impulse is not None:
+        raise CoroError("--impulse is for a sound teacher (--teacher-wav)")
+    else:
+        out = api.learn_pair(cfg, st, teacher, learner, gamma)
     fmt.learn_row(out.row, gamma)
+    if teacher_wav is not None:
+        fmt.echo(f"pair job {out.pair_key[:12]} (hear it: coro sonify {out.pair_key[:12]} --out F)")
     if plot is not None:
         from coroboree.report.pairplot import plot_pair
 
         plot_pair(out.row, out.traces, plot)
         fmt.echo(f"plot: {plot}")
+
+
+# --- culture: chains and societies ----------------------------------------------------------
+
+
+@command("chain", runner=True)
+def chain(
+    opts: Options,
+    config: ConfigArg,
+    chains: Annotated[
+        int | None, typer.Option("--chains", help="How many chains (default: the config's).")
+    ] = None,
+    length: Annotated[
+        int | None, typer.Option("--length", help="Links per chain (default: the config's).")
+    ] = None,
+    seed_teacher: Annotated[
+        str | None,
+        typer.Option(
+            "--seed-teacher", help="The robot whose free gait starts every chain (default: drawn)."
+        ),
+    ] = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Also retry links that failed before.")
+    ] = False,
+    robots: RobotsOpt = None,
+    seed_wav: Annotated[
+        Path | None,
+        typer.Option("--seed-wav", help="Start every chain from this sound (a WAV) instead."),
+    ] = None,
+) -> None:
+    """Transmission chains: each learner's learned gait teaches the next; one job per link."""
+    from coroboree import api
+
+    cfg, st = opts.config(config)
+    res = api.run_chains(
+        cfg, st, chains, length, seed_teacher, resume, TqdmProgress(), robots, seed_wav
+    )
+    bad = False
+    for rep in res.reports:
+        bad |= fmt.report_failures(rep, "chain")
+    done = sum(k is not None for k in res.keys)
+    fmt.echo(
+        f"{len(res.chains)} chains of {cfg.chain.length if length is None else length} links: "
+        f"{done} stored, {res.broken} broken before their end (feedback did not run)"
+    )
+    for r in res.reports:
+        fmt.echo(f"  {r.desc}: {r.total} jobs, {r.ran} run, {r.already_done} already done")
+    if bad:
+        raise typer.Exit(1)
+
+
+@command("society", runner=True)
+def society(
+    opts: Options,
+    config: ConfigArg,
+    size: Annotated[
+        int | None, typer.Option("--size", help="Robots (default: the config's; 0: all).")
+    ] = None,
+    rounds: Annotated[
+        int | None, typer.Option("--rounds", help="Rounds (default: the config's).")
+    ] = None,
+    topology: Annotated[
+        str | None, typer.Option("--topology", help="ring | random | full (default: the config's).")
+    ] = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Also retry learnings that failed before.")
+    ] = False,
+    robots: RobotsOpt = None,
+) -> None:
+    """A robot society: every round each robot learns a neighbour's current gait and adopts it on success."""
+    from coroboree import api
+
+    cfg, st = opts.config(config)
+    res = api.run_society(cfg, st, size, rounds, topology, resume, TqdmProgress(), robots)
+    fmt.society_rounds(st, res)
+
+
+# --- sound: rhythms from sound files, steps as sound -----------------------------------------
+
+
+@command("listen")
+def listen(
+    opts: Options,
+    wav: Annotated[Path, typer.Argument(help="A sound file (WAV).", metavar="FILE.wav")],
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="Write the waveform, onsets and impulse train to this PNG."),
+    ] = None,
+    config: ConfigOpt = None,
+    impulse: ImpulseOpt = None,
+) -> None:
+    """A sound's onsets (librosa) as a teacher signal on the 15 ms frames: its period and stability, stored as a sound job."""
+    from coroboree.cli import sound_format
+
+    from coroboree import api
+
+    cfg, st = opts.config(config) if config is not None else (None, opts.open_store())
+    heard = api.listen(cfg, st, wav, impulse)
+    sound_format.heard(heard)
+    if plot is not None:
+        from coroboree.report.soundplot import plot_heard
+
+        plot_heard(heard, plot)
+        fmt.echo(f"plot: {plot}")
+
+
+@command("sonify")
+def sonify(
+    opts: Options,
+    ref: Annotated[
+        str,
+        typer.Argument(
+            help="A robot id (its free run) or a pair job's key (at least 6 characters).",
+            metavar="ROBOT|PAIR-KEY",
+        ),
+    ],
+    out: Annotated[Path, typer.Option("--out", help="The WAV to write (44.1 kHz, stereo).")],
+    stage: Annotated[
+        str,
+        typer.Option(
+            "--stage", help="For a pair: the learner's free, sync or learned stage (right channel)."
+        ),
+    ] = "free",
+    config: ConfigOpt = None,
+) -> None:
+    """Step events as sound: a short hit per step, one pitch per foot; a pair's teacher on the left, its learner on the right."""
+    from coroboree.cli import sound_format
+
+    from coroboree import api
+
+    cfg, st = opts.config(config)
+    sound_format.sonified(api.sonify(cfg, st, ref, out, stage))
 
 
 # --- evolution --------------------------------------------------------------------------------

@@ -297,6 +297,357 @@ def learn_pair(
     return LearnResult(row, traces, spec.key)
 
 
+# --- culture: transmission chains and societies ----------------------------------------------
+
+
+def _configured(cfg: ExperimentConfig, section: str, **overrides: Any) -> ExperimentConfig:
+    """``cfg`` with the given (non-None) overrides of its ``[chain]`` or ``[society]`` section."""
+    from coroboree.errors import ConfigError
+
+    given = {k: v for k, v in overrides.items() if v is not None}
+    part = dataclasses.replace(getattr(cfg, section), **given)
+    try:
+        part.validate(section)
+    except ConfigError as exc:
+        raise CoroError(str(exc)) from None
+    return dataclasses.replace(cfg, **{section: part})
+
+
+def run_chains(
+    cfg: ExperimentConfig,
+    store: Store,
+    chains: int | None = None,
+    length: int | None = None,
+    seed_teacher: str | None = None,
+    resume: bool = False,
+    progress: Progress = SILENT,
+    source: str | None = None,
+    seed_wav: Path | None = None,
+) -> Any:
+    """``coro chain``: the config's transmission chains (``[chain]``, overridden by the
+    arguments), over the robots of its robot set that step; with ``seed_wav`` every chain
+    starts from that sound (``coro listen``'s teacher signal) instead of a robot."""
+    from coroboree import culture
+    from coroboree.pipeline import culture as culture_jobs
+
+    cfg = _configured(cfg, "chain", chains=chains, length=length, seed_teacher=seed_teacher)
+    cc = cfg.chain
+    free = record_free(cfg, store, source, progress)
+    kept = free.kept
+    teachers = [r.robot_id for r in kept]
+    learners = [r.robot_id for r in kept if not cc.morphology or r.morphology == cc.morphology]
+    sound_key = None
+    if seed_wav is not None:
+        from coroboree.pipeline.sound import listen_file, store_heard
+
+        if cc.seed_teacher:
+            raise CoroError("give either a seed teacher or a seed sound, not both")
+        heard = listen_file(Path(seed_wav), listen_settings(cfg))
+        sound_key = store_heard(store, heard).key
+        teachers = [heard.teacher_id]
+        cc = dataclasses.replace(cc, seed_teacher=heard.teacher_id)
+        cfg = dataclasses.replace(cfg, chain=cc)
+    elif cc.seed_teacher and cc.seed_teacher not in teachers:
+        raise CoroError(
+            f"the seed teacher {cc.seed_teacher!r} is not one of the robots that step: "
+            + ", ".join(teachers)
+        )
+    try:
+        plans = [
+            culture.draw_chain(i, cc.seed, teachers, learners, cc.length, cc.seed_teacher)
+            for i in range(cc.chains)
+        ]
+    except ValueError as exc:
+        raise CoroError(str(exc)) from None
+    return culture_jobs.run_chains(
+        cfg, store, plans, free.free, free.teachers, resume, progress, sound_key
+    )
+
+
+def run_society(
+    cfg: ExperimentConfig,
+    store: Store,
+    size: int | None = None,
+    rounds: int | None = None,
+    topology: str | None = None,
+    resume: bool = False,
+    progress: Progress = SILENT,
+    source: str | None = None,
+) -> Any:
+    """``coro society``: the config's robot society (``[society]``, overridden by the
+    arguments): the first ``size`` robots of its robot set that step (0: all)."""
+    from coroboree.pipeline import culture as culture_jobs
+
+    cfg = _configured(cfg, "society", size=size, rounds=rounds, topology=topology)
+    free = record_free(cfg, store, source, progress)
+    kept = free.kept
+    n = cfg.society.size or len(kept)
+    if n > len(kept):
+        raise CoroError(f"a society of {n} robots needs {n} that step; {len(kept)} do")
+    if n < 2:
+        raise CoroError("a society needs at least two robots that step")
+    return culture_jobs.run_society(cfg, store, kept[:n], free.free, resume, progress)
+
+
+# --- sound: learning from sound files, step events as sound ----------------------------------
+
+
+def listen_settings(cfg: ExperimentConfig | None, impulse: float | None = None) -> Any:
+    """How sound files become teacher signals under ``cfg`` (its stage length; without a config
+    the protocol's default 60 s), with ``impulse`` z_raw per onset (default 50)."""
+    from coroboree import audio
+    from coroboree.pipeline.sound import ListenSettings
+
+    n_frames = cfg.protocol.n_frames if cfg is not None else ListenSettings().n_frames
+    return ListenSettings(impulse=audio.IMPULSE if impulse is None else impulse, n_frames=n_frames)
+
+
+def listen(
+    cfg: ExperimentConfig | None, store: Store, path: Path, impulse: float | None = None
+) -> Any:
+    """``coro listen``: a sound file's onsets as a teacher signal (``pipeline.sound.Heard``);
+    its sound job is stored. A file that cannot be read or holds no onset stores nothing."""
+    from coroboree.pipeline.sound import listen_file, store_heard
+
+    heard = listen_file(Path(path), listen_settings(cfg, impulse))
+    store_heard(store, heard)
+    return heard
+
+
+def _robot(cfg: ExperimentConfig, store: Store, ref: str) -> Robot:
+    """A robot by id or genotype file; an id of the study's (quad_00 … hex_17) not in the store
+    imports the study's robots first, when the config's study data folder exists (as
+    ``robot_set`` does)."""
+    import re
+
+    from coroboree.robots import find_robot, robots_in_store
+
+    try:
+        return find_robot(store, ref)
+    except CoroError:
+        legacy = Path(cfg.robots.legacy_path)
+        study_id = re.fullmatch(r"(quad|hex)_\d\d", ref) is not None
+        if not study_id or robots_in_store(store, (schemas.LEGACY_ROBOTS.name,)):
+            raise
+        if not legacy.is_dir():
+            raise
+    import_legacy(legacy, store)
+    return find_robot(store, ref)
+
+
+def _free_record(cfg: ExperimentConfig, store: Store, robot: Robot) -> JobRecord:
+    """The robot's record-free job on the config's (learners') body, run unless done."""
+    spec = plan.free_specs(cfg, [robot])[robot.robot_id]
+    rep = run_jobs(store, [Job(spec, compute_free, robot.robot_id)], cfg.runner, "record-free")
+    rec = store.record(spec.kind, spec.key)
+    if rec is None:
+        err = (rep.failed + rep.skipped_failed)[0][2] if not rep.ok else "not in the store"
+        raise CoroError(f"the free run of {robot.robot_id} failed: {err}")
+    return rec
+
+
+def learn_from_sound(
+    cfg: ExperimentConfig,
+    store: Store,
+    wav: Path,
+    learner: str,
+    gamma: float,
+    impulse: float | None = None,
+) -> LearnResult:
+    """``coro learn --teacher-wav``: one learner hearing a sound file, in this process; the
+    sound, the pair and its trace are stored (the file is checked before anything is)."""
+    from coroboree.pipeline.pairs import pair_trace_table, simulate_pair, trace_spec
+    from coroboree.pipeline.sound import listen_file, sound_pair_spec, store_heard
+
+    check_gammas((gamma,))
+    heard = listen_file(Path(wav), listen_settings(cfg, impulse))
+    robot = _robot(cfg, store, learner)
+    if robot.spec().filter is None:
+        raise CoroError(f"the learner {robot.robot_id} has no filter genotype")
+    free = _free_record(cfg, store, robot)
+    store_heard(store, heard)
+    spec = sound_pair_spec(
+        heard.teacher_id,
+        heard.spec.key,
+        robot.robot_id,
+        free.key,
+        plan.protocol_for(cfg, gamma),
+        cfg.protocol.d_window,
+    )
+    row, traces = simulate_pair(spec, store)
+    if store.status(spec) != "done":
+        store.write_job(
+            spec,
+            {"pair": schemas.table_from_rows([row], schemas.PAIRS)},
+            info={"label": f"{heard.teacher_id}->{robot.robot_id}"},
+        )
+    tspec = trace_spec(spec.key)
+    if store.status(tspec) != "done":
+        store.write_job(tspec, {"trace": pair_trace_table(traces)})
+    return LearnResult(row, traces, spec.key)
+
+
+@dataclass(frozen=True)
+class SoundSweepResult:
+    """One Γ of ``coro pairs --teachers-wav``: the pair jobs' report and the sound-sweep key
+    (None while a pair is missing)."""
+
+    gamma: float
+    report: RunReport
+    sweep_key: str | None
+
+
+@dataclass(frozen=True)
+class SoundPairsResult:
+    """What ``coro pairs --teachers-wav`` did: the sounds, the learners' free runs, per Γ the
+    pairs and the sound sweep."""
+
+    sounds: tuple[Any, ...]
+    free: FreeRunsResult
+    learners: tuple[Robot, ...]
+    sweeps: tuple[SoundSweepResult, ...]
+
+    @property
+    def ok(self) -> bool:
+        return self.free.report.ok and all(s.report.ok for s in self.sweeps)
+
+
+def run_sound_pairs(
+    cfg: ExperimentConfig,
+    store: Store,
+    folder: Path,
+    gammas: tuple[float, ...] | None = None,
+    source: str | None = None,
+    resume: bool = False,
+    impulse: float | None = None,
+    progress: Progress = SILENT,
+) -> SoundPairsResult:
+    """Every learner of the config's robot set (foot-draggers included: they only learn) against
+    every WAV in ``folder``, one pair job each, then one sound sweep per Γ. Every file is read
+    and listened to before anything is stored."""
+    from coroboree.pipeline import sound
+    from coroboree.pipeline.pairs import compute_pair
+
+    gammas = tuple(gammas or cfg.protocol.gammas)
+    check_gammas(gammas)
+    settings = listen_settings(cfg, impulse)
+    heard = [sound.listen_file(p, settings) for p in sound.sound_files(Path(folder))]
+    free = record_free(cfg, store, source, progress)
+    learners = [r for r in free.free.robots if r.robot_id in free.free.summaries]
+    if not learners:
+        raise CoroError("no learner's free run is done (see 'coro status')")
+    for h in heard:
+        sound.store_heard(store, h)
+    sounds = {h.teacher_id: h.spec.key for h in heard}
+    out = []
+    for gamma in gammas:
+        protocol = plan.protocol_for(cfg, gamma)
+        jobs = [
+            Job(
+                sound.sound_pair_spec(
+                    h.teacher_id,
+                    h.spec.key,
+                    r.robot_id,
+                    free.free.keys[r.robot_id],
+                    protocol,
+                    cfg.protocol.d_window,
+                ),
+                compute_pair,
+                f"{h.teacher_id}->{r.robot_id}",
+            )
+            for h in heard
+            for r in learners
+        ]
+        desc = f"sound pairs Γ={gamma:g}"
+        rep = run_jobs(store, jobs, cfg.runner, desc, retry_failed=resume, progress=progress)
+        sweep_key = None
+        if rep.ok:
+            common = {
+                "protocol": jobs[0].spec.params["protocol"],
+                "d_window": cfg.protocol.d_window,
+            }
+            spec = sound.sound_sweep_spec(gamma, [j.spec.key for j in jobs], sounds, common)
+            info = {"config": cfg.name, "robots": source or cfg.robots.source}
+            job = Job(spec, sound.compute_sound_sweep, f"sound sweep Γ={gamma:g}", info)
+            run_jobs(store, [job], cfg.runner, "sound sweep")
+            if store.record(spec.kind, spec.key) is not None:
+                sweep_key = spec.key
+        out.append(SoundSweepResult(gamma, rep, sweep_key))
+    return SoundPairsResult(tuple(heard), free, tuple(learners), tuple(out))
+
+
+SONIFY_STAGES = ("free", "sync", "learned")
+
+
+@dataclass(frozen=True)
+class SonifyResult:
+    """A WAV written by ``coro sonify``: what is on each channel, and how many step events."""
+
+    path: Path
+    stage: str
+    seconds: float
+    left: str
+    right: str
+    left_events: int
+    right_events: int
+
+
+def _pair_record(store: Store, ref: str) -> JobRecord | None:
+    """The done pair job whose key starts with ``ref`` (at least 6 hex digits), else None."""
+    if len(ref) < 6 or any(c not in "0123456789abcdef" for c in ref.lower()):
+        return None
+    found = [p for p in store.find_key(ref.lower()) if p.parent.parent.name == schemas.PAIR.name]
+    recs = [r for r in (store.record(schemas.PAIR.name, p.name) for p in found) if r is not None]
+    if len(recs) > 1:
+        raise CoroError(f"{len(recs)} pair jobs have keys starting {ref!r}: give more of the key")
+    return recs[0] if recs else None
+
+
+def sonify(
+    cfg: ExperimentConfig, store: Store, ref: str, out: Path, stage: str = "free"
+) -> SonifyResult:
+    """``coro sonify``: step events as a stereo 44.1 kHz WAV, one pitch per foot. A robot id: its
+    free run (the config's record-free job, run unless done) on both channels; a pair key:
+    the teacher's signal as heard on the left, the learner's stage ``stage`` on the right (the
+    pair is rerun: same key, same run)."""
+    from coroboree import audio
+    from coroboree.pipeline.freerun import load_free
+    from coroboree.pipeline.pairs import heard_events, recorded_spec, simulate_pair
+    from coroboree.pipeline.teachers import load_teacher
+
+    if stage not in SONIFY_STAGES:
+        raise CoroError(f"--stage must be one of {', '.join(SONIFY_STAGES)}, got {stage!r}")
+    pair = _pair_record(store, ref)
+    if pair is None:
+        robot = _robot(cfg, store, ref)
+        if stage != "free":
+            raise CoroError(
+                f"a robot alone has only its free run: use --stage free, or give a pair key "
+                f"for the {stage} stage"
+            )
+        events = load_free(store, _free_record(cfg, store, robot)).events
+        track = audio.sonify_events(events)
+        left = right = f"{robot.robot_id} (free run)"
+        samples, counts = audio.stereo(track, track), (int(events.sum()),) * 2
+    else:
+        spec = recorded_spec(pair)
+        row, traces = simulate_pair(spec, store)
+        gait = traces.get(f"{stage}_gait")
+        if gait is None:
+            raise CoroError(
+                f"the pair {pair.key[:12]} has no learned stage: no delays were found, so its "
+                "feedback stage did not run"
+            )
+        teacher = load_teacher(store, spec.params, spec.inputs["teacher"])
+        t_events = heard_events(teacher, spec.inputs["teacher"], spec.params["teacher_signal"])
+        samples = audio.stereo(audio.sonify_events(t_events), audio.sonify_events(gait.events))
+        left, right = f"{row['teacher']} (teacher)", f"{row['learner']} ({stage} stage)"
+        counts = (int(t_events.sum()), int(gait.events.sum()))
+    audio.write_wav(Path(out), samples)
+    seconds = len(samples) / audio.OUT_RATE
+    return SonifyResult(Path(out), stage, seconds, left, right, *counts)
+
+
 # --- evolution ----------------------------------------------------------------------------
 
 

@@ -158,6 +158,18 @@ PAIR_TRACE = pa.schema(
     ]
 )
 
+# A learned gait as a teacher signal (a pair job's optional table, for transmission chains).
+LEARNED_SIGNAL = pa.schema(
+    [
+        pa.field("frame", pa.int32(), nullable=False),
+        pa.field("z_raw", pa.float64(), nullable=False),  # 50 × feet with a step event
+        pa.field("events", pa.list_(pa.bool_()), nullable=False),  # per foot, self-sync stage
+        pa.field("motor_re", pa.list_(pa.float64()), nullable=False),
+        pa.field("motor_im", pa.list_(pa.float64()), nullable=False),
+        pa.field("x_learned", pa.float64(), nullable=False),  # x_L: the learner's LPF step train
+    ]
+)
+
 # --- evolution -----------------------------------------------------------------------------
 
 POPULATION = pa.schema(
@@ -299,6 +311,113 @@ ROBOT_AGGREGATES = pa.schema(
 )
 
 
+# --- transmission chains and societies (coro chain, coro society) -------------------------
+
+# One row per link of a chain. d_origin = d(x_L,k, z_T,0): the learned gait against the
+# chain's original rhythm; d_free_origin = d(x_F,k, z_T,0): the learner's own free gait against
+# it (the null); d_teacher = d(x_L,k, z_T,k); d_free = d(x_L,k, x_F,k). Periods in s.
+CHAIN_LINKS = pa.schema(
+    [
+        pa.field("chain", pa.int32(), nullable=False),
+        pa.field("link", pa.int32(), nullable=False),  # 1 … length
+        pa.field("origin", pa.string(), nullable=False),  # the robot whose free gait starts it
+        pa.field("teacher", pa.string(), nullable=False),
+        pa.field("learner", pa.string(), nullable=False),
+        pa.field("learner_morphology", pa.string(), nullable=False),
+        pa.field("pair_key", pa.string(), nullable=False),
+        pa.field("status", pa.string(), nullable=False),  # "learned" | "broken"
+        pa.field("success", pa.bool_(), nullable=False),  # d(x_L, x_F) > d(x_L, z_T)
+        pa.field("sync_success", pa.bool_(), nullable=False),
+        pa.field("mean_feedback", pa.float64()),
+        pa.field("d_origin", pa.float64()),
+        pa.field("d_free_origin", pa.float64(), nullable=False),
+        pa.field("d_teacher", pa.float64()),
+        pa.field("d_free", pa.float64()),
+        pa.field("learn_period_s", pa.float64()),
+        pa.field("learn_stability", pa.float64()),
+        pa.field("origin_period_s", pa.float64(), nullable=False),
+        pa.field("learner_free_period_s", pa.float64(), nullable=False),
+    ]
+)
+
+# A society after one round: each robot's current gait (coroboree.culture.Gait) and what it
+# did this round (null in round 0).
+SOCIETY_STATE = pa.schema(
+    [
+        pa.field("round", pa.int32(), nullable=False),
+        pa.field("robot", pa.string(), nullable=False),
+        pa.field("morphology", pa.string(), nullable=False),
+        pa.field("source", pa.string(), nullable=False),  # "own" | "learned"
+        pa.field("gait_key", pa.string(), nullable=False),  # record-free or pair job
+        pa.field("teacher", pa.string(), nullable=False),  # whom the gait came from ("" own)
+        pa.field("origin", pa.string(), nullable=False),  # root of its lineage
+        pa.field("hops", pa.int32(), nullable=False),
+        pa.field("since", pa.int32(), nullable=False),  # round adopted (0: own)
+        pa.field("period_s", pa.float64()),
+        pa.field("stability", pa.float64()),
+        pa.field("learned_from", pa.string()),  # this round's teacher
+        pa.field("pair_key", pa.string()),  # this round's pair job
+        pa.field("success", pa.bool_()),  # this round's learning succeeded
+    ]
+)
+SOCIETY_SUMMARY = pa.schema(
+    [
+        pa.field("round", pa.int32(), nullable=False),
+        pa.field("robots", pa.int32(), nullable=False),
+        pa.field("period_clusters", pa.int32(), nullable=False),
+        pa.field("mean_pairwise_d", pa.float64()),  # mean d between current gaits
+        pa.field("adopted", pa.int32(), nullable=False),  # robots with a learned gait
+        pa.field("successes", pa.int32(), nullable=False),  # learnings that succeeded this round
+        pa.field("largest_origin", pa.string(), nullable=False),  # most widespread lineage
+        pa.field("largest_size", pa.int32(), nullable=False),
+    ]
+)
+
+
+# --- sounds as teachers (coro listen, coro pairs --teachers-wav) ---------------------------
+
+# A sound file's onsets as a teacher signal (coroboree.audio): the file's sha256, its onsets,
+# the impulse train fitted to a stage (looped or cut), its period and stability (s).
+SOUND_SUMMARY = pa.schema(
+    [
+        pa.field("sha256", pa.string(), nullable=False),  # of the file's bytes
+        pa.field("sample_rate", pa.int64(), nullable=False),  # Hz
+        pa.field("channels", pa.int64(), nullable=False),
+        pa.field("duration_s", pa.float64(), nullable=False),
+        pa.field("n_onsets", pa.int64(), nullable=False),  # onsets found in the file
+        pa.field("n_frames", pa.int64(), nullable=False),  # the stage the signal is fitted to
+        pa.field("length_rule", pa.string(), nullable=False),  # "loop" | "cut" | "exact"
+        pa.field("impulses", pa.int64(), nullable=False),  # onsets in the fitted signal
+        pa.field("impulse", pa.float64(), nullable=False),  # z_raw per onset
+        pa.field("mean_input", pa.float64(), nullable=False),  # mean z_raw (≈ mean z_T, any γ)
+        pa.field("period_s", pa.float64(), nullable=False),  # audio.sound_period; 0: none
+        pa.field("peak_period_s", pa.float64(), nullable=False),  # the highest peak's lag
+        pa.field("stability", pa.float64(), nullable=False),  # the highest peak's height
+    ]
+)
+SOUND_ONSETS = pa.schema(
+    [
+        pa.field("time_s", pa.float64(), nullable=False),  # from the start of the file
+        pa.field("strength", pa.float64(), nullable=False),  # librosa's onset strength
+    ]
+)
+SOUND_SIGNAL = pa.schema(
+    [
+        pa.field("frame", pa.int32(), nullable=False),
+        pa.field("z_raw", pa.float64(), nullable=False),  # impulse × onsets in the frame
+        pa.field("onsets", pa.int32(), nullable=False),
+    ]
+)
+# The sound teachers of a sound sweep: the teacher id its pair rows use, its sound job.
+SOUND_TEACHERS = pa.schema(
+    [
+        pa.field("teacher", pa.string(), nullable=False),
+        pa.field("sound_key", pa.string(), nullable=False),
+        *SOUND_SUMMARY,
+    ]
+)
+
+
 # --- the job kinds ---------------------------------------------------------------------------
 
 
@@ -340,7 +459,12 @@ EVOLVED_ROBOTS = JobKind("robots", 1, {"robots": ROBOTS}, "the evolved robot set
 RECORD_FREE = JobKind(
     "record-free", 2, {"summary": FREE_SUMMARY, "trace": FREE_TRACE}, "one robot's free run"
 )
-PAIR = JobKind("pair", 3, {"pair": PAIRS}, "one teacher–learner pair through the protocol")
+PAIR = JobKind(
+    "pair",
+    3,
+    {"pair": PAIRS, "learned_signal": LEARNED_SIGNAL},
+    "one teacher–learner pair through the protocol (learned_signal: only when asked for)",
+)
 PAIR_SWEEP = JobKind("pair-sweep", 1, {"pairs": PAIRS}, "the pair rows of one Γ, gathered")
 PAIR_TRACE_KIND = JobKind("pair-trace", 1, {"trace": PAIR_TRACE}, "the time series of one pair")
 STUDY_FREE_RUNS = JobKind(
@@ -361,6 +485,27 @@ ANALYSIS = JobKind(
     {"statistics": SWEEP_STATISTICS, "robots": ROBOT_AGGREGATES},
     "METHOD §7's statistics of one pair sweep and its per-robot aggregates",
 )
+CHAIN = JobKind(
+    "chain", 1, {"links": CHAIN_LINKS}, "one transmission chain: its links and their measures"
+)
+SOCIETY_ROUND = JobKind(
+    "society-round",
+    1,
+    {"state": SOCIETY_STATE, "summary": SOCIETY_SUMMARY},
+    "a robot society after one round of learning from neighbours",
+)
+SOUND = JobKind(
+    "sound",
+    1,
+    {"summary": SOUND_SUMMARY, "onsets": SOUND_ONSETS, "signal": SOUND_SIGNAL},
+    "a sound file's onsets as a teacher signal (keyed by its sha256 and the detection settings)",
+)
+SOUND_SWEEP = JobKind(
+    "sound-sweep",
+    1,
+    {"pairs": PAIRS, "sounds": SOUND_TEACHERS},
+    "the pairs of learners with sound teachers at one Γ, gathered, and the sounds",
+)
 
 KINDS: dict[str, JobKind] = {
     k.name: k
@@ -379,6 +524,10 @@ KINDS: dict[str, JobKind] = {
         STUDY_FREE_RUNS,
         CALIBRATE,
         ANALYSIS,
+        CHAIN,
+        SOCIETY_ROUND,
+        SOUND,
+        SOUND_SWEEP,
     )
 }
 

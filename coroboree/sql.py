@@ -154,6 +154,8 @@ def find(store: Store) -> Found:
                 }
             )
             for table in kind.tables:
+                if table not in rec.done["tables"]:
+                    continue  # an optional table this job does not have (pair: learned_signal)
                 problem = _table_problem(rec, table)
                 if problem is not None:
                     found.left_out.append(problem)

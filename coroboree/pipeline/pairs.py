@@ -17,9 +17,10 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import analysis, metrics, schemas
-from coroboree.pipeline.freerun import FreeRun, job_body, job_robot, load_free
+from coroboree import analysis, schemas
+from coroboree.pipeline.freerun import job_body, job_robot, load_free
 from coroboree.pipeline.jobs import Job
+from coroboree.pipeline.teachers import FREE, Teacher, learned_signal_table, load_teacher
 from coroboree.robots import assemble
 from coroboree.seeds import key_seed
 from coroboree.social import ProtocolParams, StageRun, pair_measures, run_pair
@@ -35,6 +36,8 @@ def pair_spec(
     d_window: str,
     stage_seed: int | None = None,
     teacher_signal: dict[str, Any] | None = None,
+    teacher_source: str = FREE,
+    keep_learned: bool = False,
 ) -> JobSpec:
     """The pair-learn job of one teacher–learner pair.
 
@@ -42,20 +45,25 @@ def pair_spec(
     learner's own seed); teacher_signal: {"rule": "as-recorded"} or
     {"rule": "thinned", "keep": p} (each of the teacher's step events kept
     with probability p, drawn from a generator seeded by the teacher's
-    record-free key, so that every learner hears the same thinned signal).
+    record-free key, so that every learner hears the same thinned signal);
+    teacher_source: the kind of job ``teacher_key`` names (``pipeline.teachers``);
+    keep_learned: also store the learned gait (table ``learned_signal``) so that it
+    can teach. Both enter the key only when not the default, so the keys of
+    ordinary pairs do not change.
     """
-    return job_spec(
-        schemas.PAIR,
-        {
-            "teacher_id": teacher_id,
-            "learner_id": learner_id,
-            "protocol": dataclasses.asdict(protocol),
-            "d_window": d_window,
-            "stage_seed": stage_seed,
-            "teacher_signal": teacher_signal or {"rule": "as-recorded"},
-        },
-        inputs={"teacher": teacher_key, "learner": learner_key},
-    )
+    params: dict[str, Any] = {
+        "teacher_id": teacher_id,
+        "learner_id": learner_id,
+        "protocol": dataclasses.asdict(protocol),
+        "d_window": d_window,
+        "stage_seed": stage_seed,
+        "teacher_signal": teacher_signal or {"rule": "as-recorded"},
+    }
+    if teacher_source != FREE:
+        params["teacher_source"] = teacher_source
+    if keep_learned:
+        params["keep_learned"] = True
+    return job_spec(schemas.PAIR, params, inputs={"teacher": teacher_key, "learner": learner_key})
 
 
 def sweep_spec(gamma: float, pair_keys: list[str], settings: dict[str, Any]) -> JobSpec:
@@ -72,28 +80,33 @@ def trace_spec(pair_key: str) -> JobSpec:
     return job_spec(schemas.PAIR_TRACE_KIND, {"pair": pair_key}, inputs={"pair": pair_key})
 
 
+def heard_events(teacher: Teacher, teacher_key: str, rule: dict[str, Any]) -> np.ndarray:
+    """The teacher's step events (N, channels) as the learner hears them: all, or thinned."""
+    if rule["rule"] == "as-recorded":
+        return teacher.events
+    if rule["rule"] == "thinned":
+        rng = np.random.default_rng(key_seed(teacher_key, "thinned"))
+        return teacher.events & (rng.random(teacher.events.shape) < rule["keep"])
+    raise ValueError(f"unknown teacher-signal rule {rule['rule']!r}")
+
+
 def teacher_signal(
-    teacher: FreeRun, teacher_key: str, rule: dict[str, Any], impulse: float
+    teacher: Teacher, teacher_key: str, rule: dict[str, Any], impulse: float
 ) -> np.ndarray:
     """z_raw of the teacher as the learner hears it: as recorded, or thinned (``impulse`` per
     kept step event)."""
     if rule["rule"] == "as-recorded":
         return teacher.z_raw
-    if rule["rule"] == "thinned":
-        rng = np.random.default_rng(key_seed(teacher_key, "thinned"))
-        kept = teacher.events & (rng.random(teacher.events.shape) < rule["keep"])
-        return impulse * kept.sum(axis=1).astype(np.float64)
-    raise ValueError(f"unknown teacher-signal rule {rule['rule']!r}")
+    kept = heard_events(teacher, teacher_key, rule)
+    return impulse * kept.sum(axis=1).astype(np.float64)
 
 
 def simulate_pair(spec: JobSpec, store: Store) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
     """Run one pair from its job spec; returns the row and the traces."""
-    kind = schemas.RECORD_FREE.name
-    teacher_rec = store.record(kind, spec.inputs["teacher"])
-    learner_rec = store.record(kind, spec.inputs["learner"])
-    if teacher_rec is None or learner_rec is None:
-        raise RuntimeError("the pair's record-free inputs are not in the store")
-    teacher = load_free(store, teacher_rec)
+    learner_rec = store.record(schemas.RECORD_FREE.name, spec.inputs["learner"])
+    if learner_rec is None:
+        raise RuntimeError("the pair's learner (its record-free job) is not in the store")
+    teacher = load_teacher(store, spec.params, spec.inputs["teacher"])
     learner_free = load_free(store, learner_rec)
     lp = learner_rec.params
     robot = job_robot(lp)
@@ -101,7 +114,7 @@ def simulate_pair(spec: JobSpec, store: Store) -> tuple[dict[str, Any], dict[str
     if spec_c.filter is None:
         raise ValueError(f"learner {robot.robot_id} has no filter genotype")
     protocol = ProtocolParams(**spec.params["protocol"])
-    if protocol.n_frames != lp["n_frames"] or protocol.n_frames != teacher_rec.params["n_frames"]:
+    if protocol.n_frames != lp["n_frames"] or protocol.n_frames != teacher.n_frames:
         raise ValueError("the protocol's stage length differs from the free runs'")
     ctl, body = assemble(robot, job_body(lp))
     z_raw = teacher_signal(
@@ -118,10 +131,7 @@ def simulate_pair(spec: JobSpec, store: Store) -> tuple[dict[str, Any], dict[str
         label=f"{spec.params['teacher_id']} -> {robot.robot_id}",
         stage_seed=spec.params["stage_seed"],
     )
-    n = len(teacher.z_raw)
-    teacher_period = metrics.periodicity(
-        teacher.motor.T, start=metrics.analysis_start(n), convention=protocol.period
-    ).period
+    teacher_period = teacher.period(protocol.period)
     row, traces = pair_measures(
         run,
         teacher_period,
@@ -134,17 +144,28 @@ def simulate_pair(spec: JobSpec, store: Store) -> tuple[dict[str, Any], dict[str
         {
             "teacher": spec.params["teacher_id"],
             "learner": robot.robot_id,
-            "teacher_morphology": teacher_rec.params["robot"]["morphology"],
+            "teacher_morphology": teacher.morphology,
             "learner_morphology": robot.morphology,
         }
     )
+    if run.selfsync is not None:  # the learned gait, for keep_learned
+        traces["learned_gait"] = run.selfsync.trajectory
+    traces["free_gait"] = run.free.trajectory  # the stages' step events, for coro sonify
+    traces["sync_gait"] = run.sync.trajectory
     return row, traces
 
 
 def compute_pair(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
-    """The pair job: one row of the PAIRS schema."""
-    row, _ = simulate_pair(spec, store)
-    return {"pair": schemas.table_from_rows([row], schemas.PAIRS)}
+    """The pair job: one row of the PAIRS schema (and, with ``keep_learned``, the learned gait
+    when the feedback stage ran)."""
+    row, traces = simulate_pair(spec, store)
+    tables = {"pair": schemas.table_from_rows([row], schemas.PAIRS)}
+    if spec.params.get("keep_learned") and "learned_gait" in traces:
+        protocol = ProtocolParams(**spec.params["protocol"])
+        tables["learned_signal"] = learned_signal_table(
+            traces["learned_gait"], traces["x_learned"], protocol.impulse
+        )
+    return tables
 
 
 def pair_trace_table(traces: dict[str, np.ndarray]) -> pa.Table:

@@ -23,8 +23,10 @@ from coroboree import analysis, schemas, study
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.pairs import sweep_pair_keys
 from coroboree.report import figures, replication
+from coroboree.report.culture import culture_section
 from coroboree.report.labels import FOOTNOTES, KIND_LABELS, STAT_LABELS, fmt_stat
 from coroboree.report.pairplot import plot_pair
+from coroboree.report.sound import sound_section
 from coroboree.report.template import esc, figure_html, page, skipped_html
 from coroboree.store import JobRecord, Store, StoreError
 
@@ -647,6 +649,14 @@ def build_report(store: Store, out_dir: Path) -> Path:
     for s in sweeps:
         toc.append((s.anchor, s.label[0].upper() + s.label[1:]))
         body.append(sweep_section(store, s, traces, render))
+    culture_html = culture_section(store, render, load_notes)
+    if culture_html:
+        toc.append(("culture", "Beyond the paper: chains and societies"))
+        body.append(culture_html)
+    sound_html = sound_section(store, render, load_notes)
+    if sound_html:
+        toc.append(("sound", "Beyond the paper: learning from sound"))
+        body.append(sound_html)
 
     notes = load_notes + [f"figure failed: {f}" for f in render.failures]
     meta = (
