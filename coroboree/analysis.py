@@ -14,26 +14,11 @@ import numpy as np
 import pandas as pd
 from scipy.stats import mannwhitneyu
 
+from coroboree import schemas
+
 FOOT_DRAGGER_INPUT = 0.5
 
-STAT_KEYS = (
-    "gamma",
-    "n_robots",
-    "n_pairs",
-    "feedback_ran",
-    "sync_success_count",
-    "sync_success",
-    "learn_success_count",
-    "learn_success",
-    "learn_success_ran",
-    "median_stability_sync",
-    "median_stability_learned",
-    "mannwhitney_p",
-    "within_learner_std_sync",
-    "within_teacher_std_sync",
-    "within_learner_std_learned",
-    "within_teacher_std_learned",
-)
+STAT_KEYS = schemas.STAT_KEYS  # one list, beside the statistics table's schema
 
 
 def kept_robots(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) -> list[str]:

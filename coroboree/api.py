@@ -257,7 +257,7 @@ def learn_pair(
     cfg: ExperimentConfig, store: Store, teacher: str, learner: str, gamma: float
 ) -> LearnResult:
     """One pair in this process; its row and traces are stored (pair and pair-trace jobs)."""
-    from coroboree.pipeline.pairs import pair_spec, pair_trace_table, simulate_pair, trace_spec
+    from coroboree.pipeline.pairs import pair_spec
 
     check_gammas((gamma,))
     if teacher == learner:
@@ -284,12 +284,17 @@ def learn_pair(
         if keep is None
         else {"rule": "thinned", "keep": keep[t_robot.morphology]},
     )
+    return _learn_here(store, spec, f"{t_id}->{l_id}")
+
+
+def _learn_here(store: Store, spec: Any, label: str) -> LearnResult:
+    """Run one pair job in this process; store its row and its trace unless they are done."""
+    from coroboree.pipeline.pairs import pair_trace_table, simulate_pair, trace_spec
+
     row, traces = simulate_pair(spec, store)
     if store.status(spec) != "done":
         store.write_job(
-            spec,
-            {"pair": schemas.table_from_rows([row], schemas.PAIRS)},
-            info={"label": f"{t_id}->{l_id}"},
+            spec, {"pair": schemas.table_from_rows([row], schemas.PAIRS)}, info={"label": label}
         )
     tspec = trace_spec(spec.key)
     if store.status(tspec) != "done":
@@ -456,7 +461,6 @@ def learn_from_sound(
 ) -> LearnResult:
     """``coro learn --teacher-wav``: one learner hearing a sound file, in this process; the
     sound, the pair and its trace are stored (the file is checked before anything is)."""
-    from coroboree.pipeline.pairs import pair_trace_table, simulate_pair, trace_spec
     from coroboree.pipeline.sound import listen_file, sound_pair_spec, store_heard
 
     check_gammas((gamma,))
@@ -474,17 +478,7 @@ def learn_from_sound(
         plan.protocol_for(cfg, gamma),
         cfg.protocol.d_window,
     )
-    row, traces = simulate_pair(spec, store)
-    if store.status(spec) != "done":
-        store.write_job(
-            spec,
-            {"pair": schemas.table_from_rows([row], schemas.PAIRS)},
-            info={"label": f"{heard.teacher_id}->{robot.robot_id}"},
-        )
-    tspec = trace_spec(spec.key)
-    if store.status(tspec) != "done":
-        store.write_job(tspec, {"trace": pair_trace_table(traces)})
-    return LearnResult(row, traces, spec.key)
+    return _learn_here(store, spec, f"{heard.teacher_id}->{robot.robot_id}")
 
 
 @dataclass(frozen=True)

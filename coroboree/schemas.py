@@ -263,32 +263,31 @@ CALIBRATED = pa.schema(
 # --- analysis (one per sweep) ------------------------------------------------------------
 
 _COUNTS = {"n_robots", "n_pairs", "feedback_ran", "sync_success_count", "learn_success_count"}
-# METHOD §7's statistics of one sweep: every key of `coro analyze --json`, in its order.
+# METHOD §7's statistics of one sweep (``analysis.sweep_statistics``), in the order of
+# `coro analyze --json`.
+STAT_KEYS = (
+    "gamma",
+    "n_robots",
+    "n_pairs",
+    "feedback_ran",
+    "sync_success_count",
+    "sync_success",
+    "learn_success_count",
+    "learn_success",
+    "learn_success_ran",
+    "median_stability_sync",
+    "median_stability_learned",
+    "mannwhitney_p",
+    "within_learner_std_sync",
+    "within_teacher_std_sync",
+    "within_learner_std_learned",
+    "within_teacher_std_learned",
+)
 SWEEP_STATISTICS = pa.schema(
     [
         pa.field("sweep_kind", pa.string(), nullable=False),
         pa.field("sweep_key", pa.string(), nullable=False),
-        *[
-            pa.field(name, pa.int64() if name in _COUNTS else pa.float64())
-            for name in (
-                "gamma",
-                "n_robots",
-                "n_pairs",
-                "feedback_ran",
-                "sync_success_count",
-                "sync_success",
-                "learn_success_count",
-                "learn_success",
-                "learn_success_ran",
-                "median_stability_sync",
-                "median_stability_learned",
-                "mannwhitney_p",
-                "within_learner_std_sync",
-                "within_teacher_std_sync",
-                "within_learner_std_learned",
-                "within_teacher_std_learned",
-            )
-        ],
+        *[pa.field(k, pa.int64() if k in _COUNTS else pa.float64()) for k in STAT_KEYS],
     ]
 )
 # Per robot and role over its pairs with kept partners (analysis.robot_aggregates).
