@@ -478,3 +478,38 @@ def society_rounds(store: Any, res: Any) -> None:
             f"{row['largest_origin']} ({row['largest_size']})"
         )
     echo(f"last round: job {res.rounds[-1][:12]}")
+
+
+def bench_evolve(res: Any, json_out: bool) -> None:
+    """Locomotion evaluations/s per body and the projected hours of whole evolutions."""
+    rows = [
+        {
+            "morphology": b.morphology,
+            "individuals": b.individuals,
+            "frames_per_individual": b.frames_per_individual,
+            "individuals_per_s_one_worker": b.rate_one,
+            "individuals_per_s_all_workers": b.rate_all,
+            "workers": b.workers,
+            "parallel_efficiency": b.efficiency,
+            "frames_per_s_one_worker": b.frames_per_s_one,
+            "scored_worst": b.failed,
+        }
+        for b in res.benches
+    ]
+    if json_out:
+        echo(json.dumps({"bodies": rows, "frames": res.frames, "hours": res.hours}, indent=1))
+        return
+    echo("body  individuals  frames each  1 worker ind/s  all workers ind/s  efficiency  frames/s")
+    for r in rows:
+        echo(
+            f"{r['morphology']:<5} {r['individuals']:>11}  {r['frames_per_individual']:>11}  "
+            f"{r['individuals_per_s_one_worker']:>14.2f}  "
+            f"{r['individuals_per_s_all_workers']:>12.2f} ({r['workers']})  "
+            f"{r['parallel_efficiency']:>10.2f}  {r['frames_per_s_one_worker']:>8.0f}"
+        )
+    for name, hours in res.hours.items():
+        total = sum(res.frames[name].values())
+        parts = ", ".join(f"{k} {v / 1e6:.1f}M" for k, v in res.frames[name].items())
+        proj = ", ".join(f"{n} workers {h:.2f} h" for n, h in hours.items())
+        echo(f"{name}: {total / 1e6:.1f}M frames ({parts}); projected {proj}")
+    echo("(projection: each body's one-worker rate × workers × its local parallel efficiency)")

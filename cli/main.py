@@ -132,6 +132,7 @@ NUMBER_RANGES: dict[str, tuple[float, float, bool]] = {
     "gamma": (0.0, math.inf, False),
     "workers": (1, math.inf, True),
     "pairs": (1, math.inf, True),
+    "individuals": (1, math.inf, True),
     "seed": (0, math.inf, True),
 }
 
@@ -331,7 +332,9 @@ def bench(
     opts: Options,
     what: Annotated[
         str,
-        typer.Argument(help="'bodies' (physics vs closed loop) or 'pairs' (the learning sweep)."),
+        typer.Argument(
+            help="'bodies' (physics vs closed loop), 'pairs' (the learning sweep) or 'evolve' (locomotion evaluations/s and projected evolution hours)."
+        ),
     ] = "bodies",
     robots: Annotated[
         str,
@@ -341,6 +344,9 @@ def bench(
     ] = "",
     seconds: Annotated[float, typer.Option(help="Episode length, s.")] = 60.0,
     pairs: Annotated[int, typer.Option(help="With 'pairs': how many pairs to time.")] = 12,
+    individuals: Annotated[
+        int, typer.Option(help="With 'evolve': random genotypes timed per body.")
+    ] = 16,
     json_out: JsonOpt = False,
     config: ConfigOpt = None,
 ) -> None:
@@ -353,8 +359,10 @@ def bench(
         fmt.bench_bodies(api.bench_bodies(cfg, st, robots, seconds), json_out)
     elif what == "pairs":
         fmt.bench_pairs(api.bench_pairs(cfg, st, robots, pairs), cfg.protocol.n_frames, json_out)
+    elif what == "evolve":
+        fmt.bench_evolve(api.bench_evolve(cfg, individuals), json_out)
     else:
-        raise CoroError(f"unknown benchmark {what!r}; expected 'bodies' or 'pairs'")
+        raise CoroError(f"unknown benchmark {what!r}; expected 'bodies', 'pairs' or 'evolve'")
 
 
 # --- free runs and pairs ----------------------------------------------------------------------

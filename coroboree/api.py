@@ -948,6 +948,45 @@ def bench_pairs(cfg: ExperimentConfig, store: Store, robots: str, n_pairs: int) 
     )
 
 
+@dataclass(frozen=True)
+class EvolveBenchResult:
+    """``coro bench evolve``: per morphology the measured rates, and projected wall hours of
+    whole evolutions (locomotion, re-evaluation, filters) by config name and worker count."""
+
+    benches: tuple[Any, ...]
+    frames: dict[str, dict[str, int]]
+    hours: dict[str, dict[int, float]]
+
+
+def bench_evolve(
+    cfg: ExperimentConfig, individuals: int, workers: tuple[int, ...] = (2, 16, 64)
+) -> EvolveBenchResult:
+    """Locomotion evaluations/s of both bodies at ``cfg``'s settings (one worker, then the
+    config's workers), and the projected hours of ``cfg``'s and the paper's whole evolution on
+    ``workers`` workers (at the local parallel efficiency of each body)."""
+    from coroboree import bench
+    from coroboree.config import load_config
+
+    benches = tuple(
+        bench.bench_evolve(m, cfg.evolution, individuals, cfg.runner) for m in ("quad", "hex")
+    )
+    configs = {cfg.name: cfg}
+    try:
+        paper = load_config("paper")
+        configs.setdefault(paper.name, paper)
+    except CoroError:
+        pass
+    frames, hours = {}, {}
+    for name, c in configs.items():
+        per = bench.evolution_frames(c.evolution, c.filter_evolution, morphologies=1)
+        frames[name] = {k: 2 * v for k, v in per.items()}
+        hours[name] = {
+            n: sum(bench.projected_hours(per, b.frames_per_s_one, n, b.efficiency) for b in benches)
+            for n in workers
+        }
+    return EvolveBenchResult(benches, frames, hours)
+
+
 # --- calibration ----------------------------------------------------------------------------
 
 

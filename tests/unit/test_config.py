@@ -52,3 +52,20 @@ def test_bad_configs(tmp_path, text, needle):
 def test_missing_file(tmp_path):
     with pytest.raises(ConfigError, match="config file not found"):
         load_config(tmp_path / "nope.toml")
+
+
+def test_the_evolution_work_of_a_config_counts_every_episode_frame():
+    """coro bench evolve projects from these frames: 10-frame stages, counted by hand."""
+    from coroboree.bench import evolution_frames
+    from coroboree.config import EvolutionConfig, FilterEvolutionConfig
+
+    evo = EvolutionConfig(
+        runs=1, population=2, generations=3, evaluations=1, final_evaluations=2, stage_seconds=0.15
+    )
+    filt = FilterEvolutionConfig(population=2, generations=1, seconds=0.15)
+    assert evolution_frames(evo, filt, morphologies=1) == {
+        "locomotion": 1 * 2 * 3 * 1 * 3 * 10,
+        "reevaluate": 1 * 2 * 2 * 3 * 10,
+        "filters": 1 * 4 * 2 * 1 * (3 + 1) * 10,
+    }
+    assert sum(evolution_frames(evo, filt, morphologies=2).values()) == 2 * (180 + 120 + 320)
