@@ -132,8 +132,10 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
         with _dask_client(runner, workers), joblib.parallel_config(backend="dask"):
             yield joblib.Parallel(return_as="generator_unordered", batch_size=1)
         return
-    if runner.backend == "ray":
+    if runner.backend == "ray":  # ray's joblib backend returns lists only: progress at the end
         _register_ray()
+        yield joblib.Parallel(n_jobs=workers, backend="ray", return_as="list", batch_size=1)
+        return
     yield joblib.Parallel(
         n_jobs=workers, backend=runner.backend, return_as="generator_unordered", batch_size=1
     )
