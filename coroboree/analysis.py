@@ -55,6 +55,14 @@ def success(pairs: pd.DataFrame, stage: str) -> tuple[int, int, int]:
     return int((free > target).sum()), len(pairs), int(free.notna().sum())
 
 
+def row_success(row: dict[str, Any], stage: str) -> bool | None:
+    """:func:`success` for one pair row (a dict): None when the stage has no value."""
+    free, target = row.get(f"d_{stage}_free"), row.get(f"d_{stage}_target")
+    if free is None or target is None or not (math.isfinite(free) and math.isfinite(target)):
+        return None
+    return bool(free > target)
+
+
 def _nan_to_none(v: float) -> float | None:
     return None if v is None or (isinstance(v, float) and math.isnan(v)) else float(v)
 

@@ -126,7 +126,7 @@ def next_state(
     """The society after one round: a robot that succeeded adopts the gait it learned from
     ``teachers[i]`` (whose lineage it joins, one hop further); the others keep theirs."""
     out = []
-    for i, (gait, t, res) in enumerate(zip(state, teachers, outcomes, strict=True)):
+    for gait, t, res in zip(state, teachers, outcomes, strict=True):
         if not res.success:
             out.append(gait)
             continue
@@ -144,7 +144,6 @@ def next_state(
                 stability=float(res.stability) if res.stability is not None else np.nan,
             )
         )
-        assert out[-1].robot == state[i].robot
     return out
 
 

@@ -83,3 +83,28 @@ def assert_one_line_error(r, *needles: str) -> None:
     assert "Traceback" not in r.stderr
     for needle in needles:
         assert needle in lines[0], lines[0]
+
+
+def done_count(store: Path, kind: str) -> int:
+    """How many jobs of ``kind`` are done in the store at ``store`` (a done-record each)."""
+    return sum(1 for _ in (store / "jobs" / kind).glob("*/*/done.json"))
+
+
+def done_tables(store: Path, kind: str) -> dict[str, bytes]:
+    """Every table of every done job of ``kind``: "key/table.parquet" → its bytes."""
+    out = {}
+    for done in (store / "jobs" / kind).glob("*/*/done.json"):
+        for table in done.parent.glob("*.parquet"):
+            out[f"{done.parent.name}/{table.name}"] = table.read_bytes()
+    return out
+
+
+def short_sweep_config(path: Path, legacy: Path, name: str) -> Path:
+    """Write a config at ``path``: the study's robots from ``legacy``, a 20 s protocol at
+    Γ = 10 on 2 loky workers (backends are compared on it)."""
+    path.write_text(
+        f'name = "{name}"\n[robots]\nsource = "legacy"\nlegacy_path = "{legacy}"\n'
+        "[protocol]\nseconds = 20.0\ngammas = [10.0]\n"
+        '[runner]\nbackend = "loky"\nworkers = 2\n'
+    )
+    return path

@@ -21,13 +21,20 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import culture, metrics, schemas
+from coroboree import analysis, culture, metrics, schemas
 from coroboree.control.params import FRAME_SECONDS
 from coroboree.errors import CoroError
 from coroboree.pipeline.freerun import FreeRuns, job_robot, load_free
 from coroboree.pipeline.jobs import Job, Progress, RunReport, run_jobs
 from coroboree.pipeline.pairs import compute_pair, pair_spec
-from coroboree.pipeline.teachers import FREE, LEARNED, SOUND, load_teacher, teacher_record
+from coroboree.pipeline.teachers import (
+    FREE,
+    LEARNED,
+    SOUND,
+    has_learned_gait,
+    load_teacher,
+    teacher_record,
+)
 from coroboree.robots import Robot
 from coroboree.social import ProtocolParams, teacher_input
 from coroboree.store import JobRecord, JobSpec, Store, job_spec
@@ -60,15 +67,9 @@ def learning_spec(
     )
 
 
-def learned(rec: JobRecord) -> bool:
-    """Whether a pair job holds a learned gait (its feedback stage ran)."""
-    return "learned_signal" in rec.done["tables"]
-
-
 def pair_success(row: dict[str, Any]) -> bool:
     """The study's success of the learned stage, d(x_L, x_F) > d(x_L, z_T) (False without one)."""
-    free, target = row.get("d_learn_free"), row.get("d_learn_target")
-    return free is not None and target is not None and free > target
+    return analysis.row_success(row, "learn") is True
 
 
 def _decay(rec: JobRecord) -> float:
@@ -131,7 +132,7 @@ def compute_chain(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
         x_f, free_summary = _free_signal(store, learner_rec)
         z0 = teacher_input(origin.z_raw, _decay(learner_rec))  # as this learner would hear it
         d_origin = None
-        if learned(rec):
+        if has_learned_gait(rec):
             x_l = store.read_table(rec, "learned_signal")["x_learned"].to_numpy()
             d_origin = metrics.d_metric(x_l, z0, t0, window)
         rows.append(
@@ -143,13 +144,9 @@ def compute_chain(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
                 "learner": row["learner"],
                 "learner_morphology": row["learner_morphology"],
                 "pair_key": rec.key,
-                "status": "learned" if learned(rec) else "broken",
+                "status": "learned" if has_learned_gait(rec) else "broken",
                 "success": pair_success(row),
-                "sync_success": bool(
-                    row["d_sync_free"] is not None
-                    and row["d_sync_target"] is not None
-                    and row["d_sync_free"] > row["d_sync_target"]
-                ),
+                "sync_success": analysis.row_success(row, "sync") is True,
                 "mean_feedback": row["mean_feedback"],
                 "d_origin": d_origin,
                 "d_free_origin": metrics.d_metric(x_f, z0, t0, window),
@@ -208,7 +205,7 @@ def _gait_signal(store: Store, gait: culture.Gait) -> np.ndarray:
             raise RuntimeError(f"the free run {gait.gait_key[:12]} is not in the store")
         return _free_signal(store, rec)[0]
     rec = store.record(schemas.PAIR.name, gait.gait_key)
-    if rec is None or not learned(rec):
+    if rec is None or not has_learned_gait(rec):
         raise RuntimeError(f"the learned gait {gait.gait_key[:12]} is not in the store")
     return store.read_table(rec, "learned_signal")["x_learned"].to_numpy()
 
@@ -277,7 +274,7 @@ def compute_round(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
         if rec is None:
             raise RuntimeError(f"the learning of {members[i]} in round {r} is not done")
         row = store.read_table(rec, "pair").to_pylist()[0]
-        ok = learned(rec) and pair_success(row)
+        ok = has_learned_gait(rec) and pair_success(row)
         outcomes.append(culture.Outcome(rec.key, ok, row["learn_period"], row["learn_stability"]))
     after = culture.next_state(before, teachers, outcomes, r)
     return {
@@ -393,7 +390,7 @@ def run_chains(
                 failed.add(index)
                 continue
             links[index].append(rec.key)
-            if learned(rec):
+            if has_learned_gait(rec):
                 prev[index] = (LEARNED, rec.key, job.spec.params["learner_id"])
             else:  # the feedback stage did not run: the chain is broken at this link
                 alive.discard(index)

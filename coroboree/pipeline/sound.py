@@ -24,7 +24,7 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from coroboree import audio, schemas
+from coroboree import analysis, audio, schemas
 from coroboree.control.params import FRAME_SECONDS
 from coroboree.errors import CoroError
 from coroboree.pipeline.pairs import pair_spec
@@ -254,8 +254,8 @@ def sound_outcomes(pairs: pd.DataFrame, sounds: pd.DataFrame) -> pd.DataFrame:
                 "mean_input": s.mean_input,
                 "learners": len(df),
                 "feedback_ran": len(learned),
-                "sync_success": int((df["d_sync_free"] > df["d_sync_target"]).sum()),
-                "learn_success": int((learned["d_learn_free"] > learned["d_learn_target"]).sum()),
+                "sync_success": analysis.success(df, "sync")[0],
+                "learn_success": analysis.success(learned, "learn")[0],
                 "median_sync_ratio": float(ratio.median()) if len(ratio) else float("nan"),
                 "median_sync_stability": float(df["sync_stability"].median()),
                 "median_learn_stability": float(fed["learn_stability"].median()),

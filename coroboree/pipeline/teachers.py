@@ -85,6 +85,11 @@ def teacher_record(store: Store, params: dict[str, Any], key: str) -> JobRecord:
     return rec
 
 
+def has_learned_gait(rec: JobRecord) -> bool:
+    """Whether a pair job kept a learned gait (run with keep_learned, its feedback stage ran)."""
+    return "learned_signal" in rec.done["tables"]
+
+
 def load_teacher(store: Store, params: dict[str, Any], key: str) -> Teacher:
     """The teacher signal of a pair job with parameters ``params`` and teacher input ``key``."""
     from coroboree.pipeline.freerun import load_free
@@ -115,7 +120,7 @@ def load_teacher(store: Store, params: dict[str, Any], key: str) -> Teacher:
             sound_period(z_raw, convention),
         )
     # a learned gait: the learner of that pair job, in its self-synchronised stage
-    if "learned_signal" not in rec.done["tables"]:
+    if not has_learned_gait(rec):
         raise RuntimeError(
             f"the pair job {key[:12]} kept no learned gait (its feedback stage did not run, "
             "or it was not run with keep_learned)"

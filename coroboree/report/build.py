@@ -27,7 +27,7 @@ from coroboree.report.culture import culture_section
 from coroboree.report.labels import FOOTNOTES, KIND_LABELS, STAT_LABELS, fmt_stat
 from coroboree.report.pairplot import plot_pair
 from coroboree.report.sound import sound_section
-from coroboree.report.template import esc, figure_html, page, skipped_html
+from coroboree.report.template import esc, figure_html, page, skipped_html, stats_table_html
 from coroboree.store import JobRecord, Store, StoreError
 
 SWEEP_KINDS = tuple(k.name for k in schemas.SWEEP_KINDS)
@@ -180,10 +180,8 @@ def telling_table(traced: list[TracedPair], drawn: set[int], anchor: str) -> str
         return esc(tp.name)
 
     def mark(row: dict[str, Any], stage: str) -> str:
-        free, target = row.get(f"d_{stage}_free"), row.get(f"d_{stage}_target")
-        if free is None or target is None:
-            return "—"
-        return "yes" if free > target else "no"
+        ok = analysis.row_success(row, stage)
+        return "—" if ok is None else ("yes" if ok else "no")
 
     rows = "".join(
         f"<tr><td>{name(i, tp)}</td><td>{esc(tp.reason)}</td>"
@@ -440,13 +438,8 @@ def stats_table(gamma: float, sweeps: list[Sweep], paper_column: bool = True) ->
             cells.append(esc(printed[1]) if printed else "–")
         cells += [esc(fmt_stat(key, s.stats)) for s in sweeps]
         cells += ["not in the store"] * (len(heads) - len(cells))
-        rows.append(
-            "<tr>"
-            + "".join(f"<td{'' if i == 0 else ' class=num'}>{c}</td>" for i, c in enumerate(cells))
-            + "</tr>"
-        )
-    head = "".join(f"<th>{h}</th>" for h in heads)
-    return f'<table class="stats"><tr>{head}</tr>{"".join(rows)}</table>'
+        rows.append(cells)
+    return stats_table_html(heads, rows)
 
 
 TREND_KEYS = (

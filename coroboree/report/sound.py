@@ -9,7 +9,7 @@ from pathlib import Path
 from coroboree import schemas
 from coroboree.pipeline.sound import load_sound_sweep, sound_outcomes
 from coroboree.report.soundplot import plot_sound_outcomes
-from coroboree.report.template import esc
+from coroboree.report.template import esc, stats_table_html
 from coroboree.store import Store, StoreError
 
 Render = Callable[[str, str, str, Callable[[Path], None]], str]
@@ -56,13 +56,8 @@ def outcome_table_html(outcomes) -> str:
             f"{r.median_sync_stability:.3f}",
             f"{r.median_learn_stability:.3f}",
         ]
-        rows.append(
-            "<tr>"
-            + "".join(f"<td{'' if i == 0 else ' class=num'}>{c}</td>" for i, c in enumerate(cells))
-            + "</tr>"
-        )
-    head = "".join(f"<th>{h}</th>" for h in heads)
-    return f'<table class="stats"><tr>{head}</tr>{"".join(rows)}</table>'
+        rows.append(cells)
+    return stats_table_html(heads, rows)
 
 
 def sound_section(store: Store, render: Render, notes: list[str]) -> str:

@@ -46,6 +46,19 @@ def figure_html(src: str, title: str, caption: str) -> str:
     )
 
 
+def stats_table_html(heads: list[str] | tuple[str, ...], rows: list[list[str]]) -> str:
+    """A table of class ``stats``: ``heads`` and ``rows`` are HTML cells; every cell after the
+    first of a row is a number (right-aligned)."""
+    body = "".join(
+        "<tr>"
+        + "".join(f"<td{'' if i == 0 else ' class=num'}>{c}</td>" for i, c in enumerate(r))
+        + "</tr>"
+        for r in rows
+    )
+    head = "".join(f"<th>{h}</th>" for h in heads)
+    return f'<table class="stats"><tr>{head}</tr>{body}</table>'
+
+
 def skipped_html(title: str, reason: str) -> str:
     """The note that stands in for a figure that could not be drawn."""
     return f'<div class="skipped"><b>{esc(title)}</b>: not drawn — {esc(reason)}.</div>'

@@ -18,7 +18,7 @@ from coroboree.pipeline import culture as culture_jobs
 from coroboree.pipeline import pairs as pair_jobs
 from coroboree.pipeline.pairs import recorded_spec
 from coroboree.store import Store
-from tests.conftest import REPO, coro
+from tests.conftest import REPO, coro, done_count, done_tables
 
 pytestmark = pytest.mark.golden
 
@@ -53,25 +53,12 @@ def config(legacy_dir, tmp_path_factory) -> Path:
     return path
 
 
-def _done(store: Path, kind: str) -> int:
-    return sum(1 for _ in (store / "jobs" / kind).glob("*/*/done.json"))
-
-
-def _tables(store: Path, kind: str) -> dict[str, bytes]:
-    """Every table of every done job of ``kind``: (key/table) → bytes."""
-    out = {}
-    for done in (store / "jobs" / kind).glob("*/*/done.json"):
-        for table in done.parent.glob("*.parquet"):
-            out[f"{done.parent.name}/{table.name}"] = table.read_bytes()
-    return out
-
-
 def test_a_chain_resumes_after_kill_9_with_identical_links(config, tmp_path):
     whole, killed = tmp_path / "whole", tmp_path / "killed"
     args = ["chain", str(config), "--robots", ROBOTS]
     r = coro(*args, "--store", str(whole))
     assert r.returncode == 0, r.stderr[-2000:]
-    assert _done(whole, "chain") == 6
+    assert done_count(whole, "chain") == 6
     proc = subprocess.Popen(
         [sys.executable, "-m", "coroboree.cli", *args, "--store", str(killed)],
         cwd=REPO,
@@ -80,15 +67,19 @@ def test_a_chain_resumes_after_kill_9_with_identical_links(config, tmp_path):
         start_new_session=True,
     )
     deadline = time.time() + 300
-    while _done(killed, "pair") < 4 and time.time() < deadline and proc.poll() is None:
+    while done_count(killed, "pair") < 4 and time.time() < deadline and proc.poll() is None:
         time.sleep(0.2)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
-    assert _done(killed, "pair") > 0 and _done(killed, "chain") < 6  # killed in the middle
+    assert (
+        done_count(killed, "pair") > 0 and done_count(killed, "chain") < 6
+    )  # killed in the middle
     r = coro(*args, "--store", str(killed))
     assert r.returncode == 0, r.stderr[-2000:]
     for kind in ("pair", "chain"):
-        assert _tables(killed, kind) == _tables(whole, kind), kind  # nothing lost or doubled
+        assert done_tables(killed, kind) == done_tables(whole, kind), (
+            kind
+        )  # nothing lost or doubled
 
 
 def test_a_link_without_a_learned_gait_ends_its_chain(config, tmp_path, monkeypatch):

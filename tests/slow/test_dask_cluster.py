@@ -19,24 +19,12 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import REPO, coro
+from tests.conftest import REPO, coro, done_count, done_tables, short_sweep_config
 
 pytestmark = pytest.mark.slow
 pytest.importorskip("distributed")
 
 ROBOTS = "quad_00,quad_01,quad_02,quad_03,quad_04,hex_00,hex_01,hex_02,hex_03,hex_05"
-CONFIG = """
-name = "dask-check"
-[robots]
-source = "legacy"
-legacy_path = "{legacy}"
-[protocol]
-seconds = 20.0
-gammas = [10.0]
-[runner]
-backend = "loky"
-workers = 2
-"""
 
 
 def _free_port() -> int:
@@ -73,13 +61,6 @@ def _wait_for(address: str, n_workers: int, timeout: float = 60.0) -> None:
 
     with Client(address, timeout="20s") as client:
         client.wait_for_workers(n_workers, timeout=timeout)
-
-
-def _pair_tables(store: Path) -> dict[str, bytes]:
-    return {
-        done.parent.name: (done.parent / "pair.parquet").read_bytes()
-        for done in (store / "jobs" / "pair").glob("*/*/done.json")
-    }
 
 
 @pytest.fixture()
@@ -120,20 +101,19 @@ def test_a_sweep_on_a_dask_cluster_equals_loky_and_survives_a_killed_worker(
     cluster, legacy_dir, tmp_path
 ):
     address, procs = cluster
-    config = tmp_path / "dask.toml"
-    config.write_text(CONFIG.format(legacy=legacy_dir))
+    config = short_sweep_config(tmp_path / "dask.toml", legacy_dir, "dask-check")
     args = ["pairs", str(config), "--robots", ROBOTS]
 
     loky = tmp_path / "loky"
     r = coro(*args, "--store", str(loky))
     assert r.returncode == 0, r.stderr[-2000:]
-    expected = _pair_tables(loky)
+    expected = done_tables(loky, "pair")
     assert len(expected) == 90
 
     on_dask = tmp_path / "dask"
     r = coro(*args, "--store", str(on_dask), "--scheduler", address)
     assert r.returncode == 0, r.stderr[-2000:]
-    assert _pair_tables(on_dask) == expected
+    assert done_tables(on_dask, "pair") == expected
 
     killed = tmp_path / "killed"
     run = subprocess.Popen(
@@ -153,12 +133,12 @@ def test_a_sweep_on_a_dask_cluster_equals_loky_and_survives_a_killed_worker(
         text=True,
     )
     deadline = time.time() + 300
-    while len(_pair_tables(killed)) < 20 and time.time() < deadline and run.poll() is None:
+    while done_count(killed, "pair") < 20 and time.time() < deadline and run.poll() is None:
         time.sleep(0.2)
     assert run.poll() is None, "the sweep ended before a worker could be killed"
     _kill(procs[1])  # one worker (and its nanny) gone, in the middle of the sweep
     out, err = run.communicate(timeout=600)
     assert run.returncode == 0, err[-2000:]
-    tables = _pair_tables(killed)
+    tables = done_tables(killed, "pair")
     assert tables == expected  # nothing lost, nothing doubled, the same bytes
     assert "90 pairs" in out

@@ -4,44 +4,22 @@ sweep's pair tables are byte-identical to loky's. Skipped without ray (``pip ins
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
-from tests.conftest import coro
+from tests.conftest import coro, done_tables, short_sweep_config
 
 pytestmark = pytest.mark.slow
 pytest.importorskip("ray")
 
 ROBOTS = "quad_00,quad_01,quad_02,hex_00,hex_01,hex_02"
-CONFIG = """
-name = "ray-check"
-[robots]
-source = "legacy"
-legacy_path = "{legacy}"
-[protocol]
-seconds = 20.0
-gammas = [10.0]
-[runner]
-backend = "loky"
-workers = 2
-"""
-
-
-def _pair_tables(store: Path) -> dict[str, bytes]:
-    return {
-        done.parent.name: (done.parent / "pair.parquet").read_bytes()
-        for done in (store / "jobs" / "pair").glob("*/*/done.json")
-    }
 
 
 def test_a_sweep_on_ray_equals_loky(legacy_dir, tmp_path):
-    config = tmp_path / "ray.toml"
-    config.write_text(CONFIG.format(legacy=legacy_dir))
+    config = short_sweep_config(tmp_path / "ray.toml", legacy_dir, "ray-check")
     args = ["pairs", str(config), "--robots", ROBOTS]
     r = coro(*args, "--store", str(tmp_path / "loky"))
     assert r.returncode == 0, r.stderr[-2000:]
     r = coro(*args, "--store", str(tmp_path / "ray"), "--backend", "ray")
     assert r.returncode == 0, r.stderr[-2000:]
-    expected = _pair_tables(tmp_path / "loky")
-    assert len(expected) == 30 and _pair_tables(tmp_path / "ray") == expected
+    expected = done_tables(tmp_path / "loky", "pair")
+    assert len(expected) == 30 and done_tables(tmp_path / "ray", "pair") == expected
