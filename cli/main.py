@@ -134,6 +134,9 @@ NUMBER_RANGES: dict[str, tuple[float, float, bool]] = {
     "pairs": (1, math.inf, True),
     "individuals": (1, math.inf, True),
     "seed": (0, math.inf, True),
+    "replicates": (1, math.inf, True),
+    "pair_robots": (2, math.inf, True),
+    "generations": (1, math.inf, True),
 }
 
 
@@ -333,7 +336,7 @@ def bench(
     what: Annotated[
         str,
         typer.Argument(
-            help="'bodies' (physics vs closed loop), 'pairs' (the learning sweep) or 'evolve' (locomotion evaluations/s and projected evolution hours)."
+            help="'bodies' (physics vs closed loop), 'pairs' (the learning sweep), 'evolve' (locomotion evaluations/s and projected evolution hours), 'generation' (whole NSGA-III generations at the config's scale, timed) or 'gaits' (gait equivalence of --physics settings)."
         ),
     ] = "bodies",
     robots: Annotated[
@@ -347,22 +350,67 @@ def bench(
     individuals: Annotated[
         int, typer.Option(help="With 'evolve': random genotypes timed per body.")
     ] = 16,
+    physics: Annotated[
+        list[str] | None,
+        typer.Option(
+            help="A candidate body setting [quad.|hex.]field=value (repeat), e.g. timestep=0.0075 or collision=feet: 'bodies' and 'evolve' time it beside the config's bodies, 'gaits' checks that it keeps the gaits."
+        ),
+    ] = None,
+    gamma: Annotated[
+        float, typer.Option(help="With 'gaits': Γ of the compared pair sweeps.")
+    ] = 10.0,
+    generations: Annotated[
+        int,
+        typer.Option(
+            help="With 'generation': generations timed per body (the initial population is the first)."
+        ),
+    ] = 2,
+    replicates: Annotated[
+        int, typer.Option(help="With 'gaits': replicate free runs and sweeps per side.")
+    ] = 3,
+    pair_robots: Annotated[
+        int,
+        typer.Option(
+            help="With 'gaits': robots per morphology in the compared pair sweeps (5: 90 pairs)."
+        ),
+    ] = 5,
     json_out: JsonOpt = False,
     config: ConfigOpt = None,
 ) -> None:
-    """Measure speed in one process: frames/s of physics alone and of the closed loop, and their ratio."""
+    """Measure speed in one process (frames/s of physics alone and of the closed loop, pair
+    jobs, evolution), or check that candidate body settings keep the gaits ('gaits': exit 3
+    when they do not)."""
     from coroboree import api
     from coroboree.errors import CoroError
 
     cfg, st = opts.config(config)
     if what == "bodies":
-        fmt.bench_bodies(api.bench_bodies(cfg, st, robots, seconds), json_out)
+        physics_overrides = api.parse_physics(physics or [])
+        fmt.bench_bodies(api.bench_bodies(cfg, st, robots, seconds, physics_overrides), json_out)
     elif what == "pairs":
         fmt.bench_pairs(api.bench_pairs(cfg, st, robots, pairs), cfg.protocol.n_frames, json_out)
     elif what == "evolve":
-        fmt.bench_evolve(api.bench_evolve(cfg, individuals), json_out)
+        physics_overrides = api.parse_physics(physics or [])
+        fmt.bench_evolve(api.bench_evolve(cfg, individuals, physics=physics_overrides), json_out)
+    elif what == "generation":
+        fmt.bench_generations(api.bench_generations(cfg, generations), cfg.name, json_out)
+    elif what == "gaits":
+        res = api.gait_check(
+            cfg,
+            st,
+            api.parse_physics(physics or []),
+            gamma,
+            replicates,
+            pair_robots,
+            progress=TqdmProgress(),
+        )
+        fmt.bench_gaits(res, json_out)
+        if not res.check.within_noise(res.null):
+            raise typer.Exit(3)
     else:
-        raise CoroError(f"unknown benchmark {what!r}; expected 'bodies', 'pairs' or 'evolve'")
+        raise CoroError(
+            f"unknown benchmark {what!r}; expected 'bodies', 'pairs', 'evolve', 'generation' or 'gaits'"
+        )
 
 
 # --- free runs and pairs ----------------------------------------------------------------------
@@ -674,7 +722,7 @@ def calibrate(
         Path | None,
         typer.Option(
             "--write",
-            help="Where to write the calibrated bodies (default: calibrated.toml beside CONFIG).",
+            help="Where to write the calibrated bodies (default: the file CONFIG's bodies_from names, else calibrated.toml, beside CONFIG).",
             show_default=False,
         ),
     ] = None,
@@ -694,7 +742,8 @@ def calibrate(
         fmt.calibration_check(cfg.name, api.check_calibration(cfg, st, TqdmProgress()))
         return
     cfg, st = opts.config(config, bodies_optional=True)
-    target = write if write is not None else config.parent / "calibrated.toml"
+    own = cfg.bodies_from if cfg.bodies_from not in ("", "default") else "calibrated.toml"
+    target = write if write is not None else config.parent / own
     res = api.run_calibrate(cfg, st, morphology, resume, target, TqdmProgress())
     fmt.calibration(res)
 

@@ -99,12 +99,12 @@ def done_tables(store: Path, kind: str) -> dict[str, bytes]:
     return out
 
 
-def short_sweep_config(path: Path, legacy: Path, name: str) -> Path:
-    """Write a config at ``path``: the study's robots from ``legacy``, a 20 s protocol at
-    Γ = 10 on 2 loky workers (backends are compared on it)."""
+def short_sweep_config(path: Path, legacy: Path, name: str, seconds: float = 20.0) -> Path:
+    """Write a config at ``path``: the study's robots from ``legacy``, a ``seconds`` protocol
+    at Γ = 10 on 2 loky workers (backends are compared on it)."""
     path.write_text(
         f'name = "{name}"\n[robots]\nsource = "legacy"\nlegacy_path = "{legacy}"\n'
-        "[protocol]\nseconds = 20.0\ngammas = [10.0]\n"
+        f"[protocol]\nseconds = {seconds}\ngammas = [10.0]\n"
         '[runner]\nbackend = "loky"\nworkers = 2\n'
     )
     return path

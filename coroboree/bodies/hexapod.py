@@ -39,7 +39,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from coroboree.bodies.mjcf import document, position_actuators, touch_sensors, vec
+from coroboree.bodies.mjcf import document, position_actuators, segment_contacts, touch_sensors, vec
 from coroboree.bodies.sensor import StepSensor
 
 #: Leg names in body (action) order with fore–aft position index (+1 front,
@@ -80,6 +80,9 @@ class HexapodParams:
             damping ratio; impedance d0, d_width, width m, midpoint, power);
             the defaults are MuJoCo's own.
         sensor: the step sensor of the feet (``bodies.sensor.StepSensor``).
+        collision: what touches the floor: "all" (every geom) or "feet" (only
+            the feet and the torso; leg segments pass through it). The legs
+            never touch each other in either mode.
         femur_range, tibia_range: (min, max) angle of the vertical joints,
             rad (targets span zero ± 0.5 rad, zero −0.135 … 0.135).
         coxa_range: (min, max) coxa angle, rad (targets ±0.3).
@@ -114,6 +117,7 @@ class HexapodParams:
     solref: tuple[float, float] = (0.02, 1.0)
     solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
     sensor: StepSensor = StepSensor()
+    collision: str = "all"
 
     @property
     def initial_height(self) -> float:
@@ -125,6 +129,7 @@ def _leg(name: str, fx: int, side: int, p: HexapodParams) -> str:
     """One leg as nested MJCF bodies at fore–aft index ``fx``, side ``side`` (+1 left)."""
     half_w = p.torso_size[1] / 2
     r = p.leg_radius
+    nc = segment_contacts(p.collision)
     # Coxa about +z on the left, −z on the right: positive moves the foot backward.
     coxa_axis = vec(0, 0, side)
     # Vertical joints about −x on the left, +x on the right: positive moves the tip down.
@@ -133,15 +138,15 @@ def _leg(name: str, fx: int, side: int, p: HexapodParams) -> str:
     return f"""
     <body name="{name}_coxa" pos="{vec(fx * p.leg_spacing, side * half_w, 0)}">
       <joint name="{name}_coxa" axis="{coxa_axis}" range="{vec(*p.coxa_range)}"/>
-      <geom name="{name}_coxa" type="capsule" size="{r:.6g}"
+      <geom name="{name}_coxa" type="capsule" size="{r:.6g}"{nc}
             fromto="{vec(0, 0, 0, 0, side * p.coxa_length, 0)}" mass="{p.coxa_mass:.6g}"/>
       <body name="{name}_femur" pos="{vec(0, side * p.coxa_length, 0)}">
         <joint name="{name}_leg" axis="{vert_axis}" range="{vec(*p.femur_range)}"/>
-        <geom name="{name}_femur" type="capsule" size="{r:.6g}"
+        <geom name="{name}_femur" type="capsule" size="{r:.6g}"{nc}
               fromto="{vec(0, 0, 0, 0, side * p.femur_length, 0)}" mass="{p.femur_mass:.6g}"/>
         <body name="{name}_tibia" pos="{vec(0, side * p.femur_length, 0)}">
           <joint name="{name}_knee" axis="{tibia_axis}" range="{vec(*p.tibia_range)}"/>
-          <geom name="{name}_tibia" type="capsule" size="{r:.6g}"
+          <geom name="{name}_tibia" type="capsule" size="{r:.6g}"{nc}
                 fromto="{vec(0, 0, 0, 0, 0, -p.tibia_length)}" mass="{p.tibia_mass:.6g}"/>
           <geom name="{name}_foot" type="sphere" size="{p.foot_radius:.6g}"
                 pos="{vec(0, 0, -p.tibia_length)}" mass="{p.foot_mass:.6g}"/>

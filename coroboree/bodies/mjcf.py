@@ -21,6 +21,18 @@ def position_actuators(
     )
 
 
+#: What touches the floor: every geom ("all"), or only the feet and the torso ("feet").
+COLLISION_MODES = ("all", "feet")
+
+
+def segment_contacts(collision: str) -> str:
+    """MJCF attributes of a leg segment's geom (not a foot): none with ``"all"``; with
+    ``"feet"`` contype/conaffinity 0, so that MuJoCo's broad phase skips it."""
+    if collision not in COLLISION_MODES:
+        raise ValueError(f"collision must be one of {COLLISION_MODES}, got {collision!r}")
+    return "" if collision == "all" else ' contype="0" conaffinity="0"'
+
+
 def touch_sensors(legs: Sequence[str]) -> str:
     """One touch sensor per foot site ``{leg}_foot``."""
     return "".join(f'\n    <touch name="{leg}_foot" site="{leg}_foot"/>' for leg in legs)

@@ -43,7 +43,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from coroboree.bodies.mjcf import document, position_actuators, touch_sensors, vec
+from coroboree.bodies.mjcf import document, position_actuators, segment_contacts, touch_sensors, vec
 from coroboree.bodies.sensor import StepSensor
 
 #: Leg names in body (action) order, with fore–aft and lateral signs.
@@ -82,6 +82,9 @@ class QuadrupedParams:
             damping ratio; impedance d0, d_width, width m, midpoint, power);
             the defaults are MuJoCo's own.
         sensor: the step sensor of the feet (``bodies.sensor.StepSensor``).
+        collision: what touches the floor: "all" (every geom) or "feet" (only
+            the feet and the torso; leg segments pass through it). The legs
+            never touch each other in either mode.
         upper_range: (min, max) upper-leg joint angle, rad. Controller
             targets span leg_zero ± 1 rad (leg_zero 0 … 0.5), plus the 0.015
             rad direction offset.
@@ -122,6 +125,7 @@ class QuadrupedParams:
     solref: tuple[float, float] = (0.02, 1.0)
     solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
     sensor: StepSensor = StepSensor()
+    collision: str = "all"
 
     @property
     def leg_drop(self) -> float:
@@ -144,18 +148,19 @@ def _leg(name: str, fx: int, side: int, p: QuadrupedParams) -> str:
     # Lateral hip: negative angle moves the foot outward on both sides.
     lateral = vec(-side, 0, 0)
     r = p.leg_radius
+    nc = segment_contacts(p.collision)
     return f"""
     <body name="{name}_hip" pos="{vec(fx * p.hip_x, side * half_w, 0)}">
       <joint name="{name}_hip" axis="{lateral}" range="{vec(*p.hip_range)}"/>
-      <geom name="{name}_hip" type="capsule" size="{r:.6g}"
+      <geom name="{name}_hip" type="capsule" size="{r:.6g}"{nc}
             fromto="{vec(0, 0, 0, 0, side * p.hip_offset, 0)}" mass="{p.hip_mass:.6g}"/>
       <body name="{name}_upper" pos="{vec(0, side * p.hip_offset, 0)}">
         <joint name="{name}_upper" axis="{upper_axis}" range="{vec(*p.upper_range)}"/>
-        <geom name="{name}_upper" type="capsule" size="{r:.6g}"
+        <geom name="{name}_upper" type="capsule" size="{r:.6g}"{nc}
               fromto="{vec(0, 0, 0, 0, 0, -p.upper_length)}" mass="{p.upper_mass:.6g}"/>
         <body name="{name}_lower" pos="{vec(0, 0, -p.upper_length)}">
           <joint name="{name}_knee" axis="{knee_axis}" range="{vec(*p.knee_range)}"/>
-          <geom name="{name}_lower" type="capsule" size="{r:.6g}"
+          <geom name="{name}_lower" type="capsule" size="{r:.6g}"{nc}
                 fromto="{vec(0, 0, 0, 0, 0, -p.lower_length)}" mass="{p.lower_mass:.6g}"/>
           <geom name="{name}_foot" type="sphere" size="{p.foot_radius:.6g}"
                 pos="{vec(0, 0, -p.lower_length)}" mass="{p.foot_mass:.6g}"/>

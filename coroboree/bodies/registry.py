@@ -14,6 +14,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from coroboree.bodies.hexapod import HexapodParams
+from coroboree.bodies.mjcf import COLLISION_MODES
 from coroboree.bodies.quadruped import QuadrupedParams
 from coroboree.bodies.sensor import StepSensor
 from coroboree.errors import ConfigError
@@ -81,11 +82,22 @@ def body_params(morphology: str, overrides: Mapping[str, Any] | None = None) -> 
         raise ConfigError(
             f"bodies.{morphology}: solref's time constant must be positive and solimp's first two values in (0, 1)"
         )
+    if params.collision not in COLLISION_MODES:
+        raise ConfigError(
+            f"bodies.{morphology}.collision: expected one of {', '.join(COLLISION_MODES)}, got {params.collision!r}"
+        )
     return params
 
 
+#: Body fields added after job keys first held body parameters, with the value that
+#: reproduces the bodies from before: at that value a field is left out of the key, so
+#: every result computed before it existed keeps its key (and stays valid).
+KEY_NEUTRAL: dict[str, Any] = {"collision": "all"}
+
+
 def params_dict(params: Any) -> dict[str, Any]:
-    """Plain JSON of body parameters (for job keys); the sensor as a nested table."""
+    """Plain JSON of body parameters (for job keys); the sensor as a nested table. Fields of
+    ``KEY_NEUTRAL`` at their neutral value are left out."""
 
     def plain(v: Any) -> Any:
         if isinstance(v, tuple):
@@ -94,7 +106,16 @@ def params_dict(params: Any) -> dict[str, Any]:
             return {k: plain(x) for k, x in v.items()}
         return v
 
-    return {k: plain(v) for k, v in dataclasses.asdict(params).items()}
+    return {
+        k: plain(v)
+        for k, v in dataclasses.asdict(params).items()
+        if not (k in KEY_NEUTRAL and v == KEY_NEUTRAL[k])
+    }
+
+
+def body_from_key(morphology: str, body: Mapping[str, Any]) -> Any:
+    """The body parameters a job's ``params_dict`` describes (a field left out is neutral)."""
+    return body_params(morphology, {**KEY_NEUTRAL, **body})
 
 
 def physical(params: Any) -> Any:

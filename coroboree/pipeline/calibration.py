@@ -24,7 +24,7 @@ import numpy as np
 import pyarrow as pa
 
 from coroboree import schemas
-from coroboree.bodies.registry import body_params, overrides_from, params_dict
+from coroboree.bodies.registry import body_from_key, body_params, overrides_from, params_dict
 from coroboree.calibration import (
     DEFAULT_WEIGHTS,
     CandidateTask,
@@ -326,7 +326,7 @@ def compute_calibrate(
     rows = [r for r in _robots(store, spec.inputs["robots"]) if r["robot_id"] in study.mean_input]
     decays = tuple(robot_decay(r) for r in rows)
     other_rows = [r for r in rows if r["morphology"] == other]
-    other_body = body_params(other, p["other_body"])
+    other_body = body_from_key(other, p["other_body"])
     (others,) = runner(
         run_candidate,
         [_task(other_body, other_rows, p["n_frames"], p["drive"], p["seed"], 1, decays)],

@@ -25,7 +25,7 @@ import numpy as np
 import pyarrow as pa
 
 from coroboree import schemas
-from coroboree.bodies.registry import body_params, params_dict
+from coroboree.bodies.registry import body_from_key, params_dict
 from coroboree.control.params import FRAME_SECONDS, seconds_to_frames
 from coroboree.errors import CoroError
 from coroboree.seeds import derive_seed
@@ -201,7 +201,7 @@ def _locomotion_problem(evolve_params: dict[str, Any], runner: Any) -> Any:
 
     p = evolve_params
     evo = EvolutionConfig(**_tuples(p["evolution"]))
-    body = body_params(p["morphology"], p["body"])
+    body = body_from_key(p["morphology"], p["body"])
     return evo, locomotion_problem(p["morphology"], evo, p["seed"], body=body, runner=runner)
 
 
@@ -248,7 +248,7 @@ def compute_select(spec: JobSpec, store: Store, *, runner: Any) -> dict[str, pa.
         raise CoroError("the evolve job behind this re-evaluation is missing")
     ep = evo_rec.params
     morph, run = ep["morphology"], ep["run"]
-    body = body_params(morph, ep["body"])
+    body = body_from_key(morph, ep["body"])
     F = np.array([r["objectives"] for r in rows])
     sel = select_eq5_details(F, spec.params["z_max"])
     n_frames = seconds_to_frames(spec.params["free_seconds"])
@@ -304,7 +304,7 @@ def compute_filter(
         fcfg,
         p["seed"],
         drive=p["drive"],
-        body=body_params(p["morphology"], p["body"]),
+        body=body_from_key(p["morphology"], p["body"]),
         runner=runner,
     )
     tables = run_evolution(

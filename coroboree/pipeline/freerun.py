@@ -14,7 +14,7 @@ import numpy as np
 import pyarrow as pa
 
 from coroboree import schemas
-from coroboree.bodies.registry import body_params, params_dict
+from coroboree.bodies.registry import body_from_key, params_dict
 from coroboree.control.params import BURN_IN_SUBSTEPS, FRAME_SECONDS, seconds_to_frames
 from coroboree.gaits import summarise
 from coroboree.robots import Robot, assemble, robot_from_genes
@@ -37,8 +37,11 @@ class FreeRunSettings:
         return seconds_to_frames(self.seconds)
 
 
-def free_spec(robot: Robot, settings: FreeRunSettings, body: Any) -> JobSpec:
-    """The record-free job of one robot on the body ``body`` (QuadrupedParams / HexapodParams)."""
+def free_spec(robot: Robot, settings: FreeRunSettings, body: Any, replicate: int = 0) -> JobSpec:
+    """The record-free job of one robot on the body ``body`` (QuadrupedParams / HexapodParams).
+
+    replicate: 0 is the robot's free run; k > 0 the same run with other seeds (its key, and so
+    its seeds, differ by the replicate number; ``coro bench gaits`` averages over them)."""
     params = {
         "robot_id": robot.robot_id,
         "robot": robot.key_params(),
@@ -49,6 +52,8 @@ def free_spec(robot: Robot, settings: FreeRunSettings, body: Any) -> JobSpec:
         "ramp_frames": settings.ramp_frames,
         "burn_in": BURN_IN_SUBSTEPS,
     }
+    if replicate:
+        params["replicate"] = replicate
     return job_spec(schemas.RECORD_FREE, params)
 
 
@@ -62,7 +67,7 @@ def job_robot(params: dict[str, Any]) -> Robot:
 
 def job_body(params: dict[str, Any]) -> Any:
     """The body parameters a record-free job ran on (from its parameters)."""
-    return body_params(params["robot"]["morphology"], params["body"])
+    return body_from_key(params["robot"]["morphology"], params["body"])
 
 
 def _run(params: dict[str, Any], seed: int) -> tuple[Robot, Trajectory]:

@@ -223,16 +223,49 @@ def run_jobs(
                         failed.append((labels[key], key, err))
                     progress.advance(desc, len(failed))
             else:
-                with _single_threaded_numerics(), parallel(runner, len(todo)) as par:
-                    for key, status, err in par(_delayed(root, job) for job in todo):
-                        if status == "failed":
-                            failed.append((labels[key], key, err))
-                        progress.advance(desc, len(failed))
+                try:
+                    with _single_threaded_numerics(), parallel(runner, len(todo)) as par:
+                        for key, status, err in par(_delayed(root, job) for job in todo):
+                            if status == "failed":
+                                failed.append((labels[key], key, err))
+                            progress.advance(desc, len(failed))
+                except Exception as exc:
+                    if not worker_lost(exc):
+                        raise
+                    kept = sum(store.status(job.spec) == "done" for job in todo)
+                    raise CoroError(
+                        f"{desc}: a {runner.backend} worker was lost ({type(exc).__name__}); "
+                        f"the {kept} of {len(todo)} jobs it finished are kept: run the command "
+                        "again with --resume"
+                    ) from None
     finally:
         progress.end(desc)
     return RunReport(
         len(unique), done, len(todo), tuple(failed), tuple(skipped), tuple(corrupt), desc
     )
+
+
+#: Exceptions by which joblib, Dask and Ray say a worker process died under a task.
+WORKER_LOST = (
+    "TerminatedWorkerError",
+    "KilledWorker",
+    "ActorDiedError",
+    "RayActorError",
+    "WorkerCrashedError",
+    "ActorUnavailableError",
+    "NodeDiedError",
+)
+
+
+def worker_lost(exc: BaseException) -> bool:
+    """Whether ``exc`` (or what it wraps) says a worker died, not that a job failed."""
+    seen: set[int] = set()
+    while exc is not None and id(exc) not in seen:
+        if any(cls.__name__ in WORKER_LOST for cls in type(exc).__mro__):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
 
 
 def _delayed(root: str, job: Job):

@@ -81,12 +81,15 @@ def free_settings(cfg: Any) -> FreeRunSettings:
     return FreeRunSettings(seconds=cfg.protocol.seconds, drive=cfg.protocol.drive)
 
 
-def free_specs(cfg: Any, robots: list[Robot], teachers: bool = False) -> dict[str, JobSpec]:
+def free_specs(
+    cfg: Any, robots: list[Robot], teachers: bool = False, replicate: int = 0
+) -> dict[str, JobSpec]:
     """The record-free job of every robot (by id), on the config's bodies (or, for
-    ``teachers``, on the teachers' bodies: the same unless ``teacher_bodies_from`` is set)."""
+    ``teachers``, on the teachers' bodies: the same unless ``teacher_bodies_from`` is set);
+    ``replicate`` > 0: the replicate runs with other seeds."""
     settings = free_settings(cfg)
     body = cfg.teacher_body if teachers else cfg.body
-    return {r.robot_id: free_spec(r, settings, body(r.morphology)) for r in robots}
+    return {r.robot_id: free_spec(r, settings, body(r.morphology), replicate) for r in robots}
 
 
 def split_bodies(cfg: Any) -> bool:

@@ -175,3 +175,41 @@ def test_standin_sensor_rule():
     want = np.zeros_like(traj.events)
     want[2:] = (u[:-2] < 0) & (u[1:-1] >= 0)
     np.testing.assert_array_equal(traj.events, want)
+
+
+def _segment_contacts(body: MujocoBody) -> dict[str, tuple[int, int]]:
+    import mujoco
+
+    m = body.model
+    return {
+        mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g): (
+            int(m.geom_contype[g]),
+            int(m.geom_conaffinity[g]),
+        )
+        for g in range(m.ngeom)
+    }
+
+
+@pytest.mark.parametrize("morph", ["quad", "hex"])
+def test_collision_feet_keeps_only_feet_and_torso_on_the_floor(morph):
+    every = _segment_contacts(MujocoBody(morph, body_params(morph)))
+    feet = _segment_contacts(MujocoBody(morph, body_params(morph, {"collision": "feet"})))
+    assert every.keys() == feet.keys()
+    touching = {n for n, (t, a) in feet.items() if t or a}
+    assert touching == {n for n in feet if n.endswith("_foot") or n in ("torso", "floor")}
+    assert all(t or a for t, a in every.values())  # "all": every geom can touch the floor
+    with pytest.raises(ConfigError, match="bodies.hex.collision: expected one of all, feet"):
+        body_params("hex", {"collision": "legs"})
+
+
+def test_a_neutral_new_field_stays_out_of_job_keys():
+    from coroboree.bodies.registry import KEY_NEUTRAL, body_from_key, params_dict
+
+    for morph in ("quad", "hex"):
+        default = body_params(morph)
+        assert default.collision == KEY_NEUTRAL["collision"]
+        assert "collision" not in params_dict(default)  # keys from before the field exist
+        feet = body_params(morph, {"collision": "feet", "timestep": 0.0075})
+        assert params_dict(feet)["collision"] == "feet"
+        assert body_from_key(morph, params_dict(feet)) == feet
+        assert body_from_key(morph, params_dict(default)) == default

@@ -90,3 +90,23 @@ def test_unreachable_dask_scheduler_is_one_clear_error(tmp_path):
     runner = RunnerConfig(backend="dask", workers=2, scheduler="tcp://127.0.0.1:9")
     with pytest.raises(CoroError, match="cannot reach the Dask scheduler at tcp://127.0.0.1:9"):
         run_jobs(Store(tmp_path), jobs_for([1, 2]), runner, "t")
+
+
+def test_a_lost_worker_is_told_from_a_failed_job():
+    from coroboree.pipeline.jobs import worker_lost
+
+    class ActorDiedError(RuntimeError):  # the name is what Ray raises
+        pass
+
+    class SubclassOfIt(ActorDiedError):
+        pass
+
+    assert worker_lost(ActorDiedError("gone")) and worker_lost(SubclassOfIt())
+    try:
+        try:
+            raise ActorDiedError("gone")
+        except ActorDiedError as inner:
+            raise RuntimeError("wrapped") from inner
+    except RuntimeError as outer:
+        assert worker_lost(outer)
+    assert not worker_lost(ValueError("a job's own error"))
