@@ -384,21 +384,20 @@ def bench(
     from coroboree.errors import CoroError
 
     cfg, st = opts.config(config)
+    overrides = api.parse_physics(physics or [])
     if what == "bodies":
-        physics_overrides = api.parse_physics(physics or [])
-        fmt.bench_bodies(api.bench_bodies(cfg, st, robots, seconds, physics_overrides), json_out)
+        fmt.bench_bodies(api.bench_bodies(cfg, st, robots, seconds, overrides), json_out)
     elif what == "pairs":
         fmt.bench_pairs(api.bench_pairs(cfg, st, robots, pairs), cfg.protocol.n_frames, json_out)
     elif what == "evolve":
-        physics_overrides = api.parse_physics(physics or [])
-        fmt.bench_evolve(api.bench_evolve(cfg, individuals, physics=physics_overrides), json_out)
+        fmt.bench_evolve(api.bench_evolve(cfg, individuals, physics=overrides), json_out)
     elif what == "generation":
         fmt.bench_generations(api.bench_generations(cfg, generations), cfg.name, json_out)
     elif what == "gaits":
         res = api.gait_check(
             cfg,
             st,
-            api.parse_physics(physics or []),
+            overrides,
             gamma,
             replicates,
             pair_robots,

@@ -938,7 +938,7 @@ def bench_bodies(
             have.get("hex_03") or bench.demo_robot("hex"),
         ]
     frames = seconds_to_frames(seconds)
-    cand = with_physics(cfg, physics) if physics and any(physics.values()) else None
+    cand = candidate_config(cfg, physics)
     return [
         b
         for r in chosen
@@ -986,7 +986,7 @@ def bench_evolve(
     from coroboree import bench
     from coroboree.config import load_config
 
-    cand = with_physics(cfg, physics) if physics and any(physics.values()) else None
+    cand = candidate_config(cfg, physics)
     timed = [
         bench.bench_evolve(
             m,
@@ -1065,15 +1065,24 @@ def with_physics(cfg: ExperimentConfig, physics: dict[str, dict[str, Any]]) -> E
     return out
 
 
+def candidate_config(
+    cfg: ExperimentConfig, physics: dict[str, dict[str, Any]] | None
+) -> ExperimentConfig | None:
+    """:func:`with_physics` of ``cfg``, or None when ``physics`` sets nothing."""
+    return with_physics(cfg, physics) if physics and any(physics.values()) else None
+
+
 def _falls(store: Store, free: FreeRuns) -> list[str]:
     """Robots whose stored free run sank below the fall height (a share of standing height)."""
     from coroboree.bodies.mujoco_body import FALL_HEIGHT_FRACTION
-    from coroboree.pipeline.freerun import load_free
 
     out = []
     for r in free.robots:
         rec = store.record(schemas.RECORD_FREE.name, free.keys[r.robot_id])
-        if rec is not None and float(np.min(load_free(store, rec).height)) < FALL_HEIGHT_FRACTION:
+        if rec is None:
+            continue
+        height = store.read_table(rec, "trace")["height"].to_numpy()  # the one column needed
+        if float(np.min(height)) < FALL_HEIGHT_FRACTION:
             out.append(r.robot_id)
     return out
 
@@ -1089,7 +1098,6 @@ class GaitCheckResult:
     pair_robots: tuple[str, ...]
     gamma: float
     reference: Any  # equivalence.Runs
-    candidate: Any
 
 
 def _replicate_runs(
@@ -1162,11 +1170,8 @@ def gait_check(
             "the gait check compares one set of bodies: this config puts teachers on other bodies"
         )
     candidate = with_physics(cfg, physics)
-    robots = robot_set(cfg, store, "legacy")
-    first = free_runs(store, robots, plan.free_specs(cfg, robots))
-    if not first.complete:
-        record_free(cfg, store, "legacy", progress)
-        first = free_runs(store, robots, plan.free_specs(cfg, robots))
+    first = record_free(cfg, store, "legacy", progress).free
+    robots = list(first.robots)
     chosen: list[str] = []
     for m in ("quad", "hex"):
         chosen += [r.robot_id for r in first.kept if r.morphology == m][:per_morphology]
@@ -1183,7 +1188,6 @@ def gait_check(
         tuple(chosen),
         gamma,
         ref,
-        new,
     )
 
 

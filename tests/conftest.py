@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -88,6 +89,18 @@ def assert_one_line_error(r, *needles: str) -> None:
 def done_count(store: Path, kind: str) -> int:
     """How many jobs of ``kind`` are done in the store at ``store`` (a done-record each)."""
     return sum(1 for _ in (store / "jobs" / kind).glob("*/*/done.json"))
+
+
+def wait_for_done(
+    store: Path, kind: str, n: int, proc: Any, timeout: float = 300, poll: float = 0.2
+) -> None:
+    """Wait until ``n`` jobs of ``kind`` are done in ``store``, ``proc`` (a Popen) has ended,
+    or ``timeout`` seconds have passed; the caller checks which."""
+    import time
+
+    deadline = time.time() + timeout
+    while done_count(store, kind) < n and time.time() < deadline and proc.poll() is None:
+        time.sleep(poll)
 
 
 def done_tables(store: Path, kind: str) -> dict[str, bytes]:

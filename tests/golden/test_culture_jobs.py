@@ -7,7 +7,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -18,7 +17,7 @@ from coroboree.pipeline import culture as culture_jobs
 from coroboree.pipeline import pairs as pair_jobs
 from coroboree.pipeline.pairs import recorded_spec
 from coroboree.store import Store
-from tests.conftest import REPO, coro, done_count, done_tables
+from tests.conftest import REPO, coro, done_count, done_tables, wait_for_done
 
 pytestmark = pytest.mark.golden
 
@@ -66,9 +65,7 @@ def test_a_chain_resumes_after_kill_9_with_identical_links(config, tmp_path):
         stderr=subprocess.DEVNULL,
         start_new_session=True,
     )
-    deadline = time.time() + 300
-    while done_count(killed, "pair") < 4 and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.2)
+    wait_for_done(killed, "pair", 4, proc)
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert (

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import REPO, coro, done_count, done_tables, short_sweep_config
+from tests.conftest import REPO, coro, done_tables, short_sweep_config, wait_for_done
 
 pytestmark = pytest.mark.slow
 pytest.importorskip("distributed")
@@ -132,9 +132,7 @@ def test_a_sweep_on_a_dask_cluster_equals_loky_and_survives_a_killed_worker(
         stderr=subprocess.PIPE,
         text=True,
     )
-    deadline = time.time() + 300
-    while done_count(killed, "pair") < 20 and time.time() < deadline and run.poll() is None:
-        time.sleep(0.2)
+    wait_for_done(killed, "pair", 20, run)
     assert run.poll() is None, "the sweep ended before a worker could be killed"
     _kill(procs[1])  # one worker (and its nanny) gone, in the middle of the sweep
     out, err = run.communicate(timeout=600)

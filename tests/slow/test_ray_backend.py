@@ -19,7 +19,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import REPO, coro, done_count, done_tables, short_sweep_config
+from tests.conftest import REPO, coro, done_count, done_tables, short_sweep_config, wait_for_done
 
 pytestmark = pytest.mark.slow
 pytest.importorskip("ray")
@@ -126,9 +126,7 @@ def test_a_ray_sweep_with_a_killed_worker_resumes_to_the_same_tables(
         text=True,
     )
     try:
-        deadline = time.time() + 300
-        while done_count(store, "pair") < 6 and time.time() < deadline and run.poll() is None:
-            time.sleep(0.1)
+        wait_for_done(store, "pair", 6, run, poll=0.1)
         assert run.poll() is None, "the sweep ended before a worker could be killed"
         victims = _ray_workers()
         assert victims, "no Ray worker process found"
