@@ -68,7 +68,7 @@ def stage_line(r: Any) -> str:
 def stats_table(results: list[Any]) -> None:
     """``coro analyze``: every sweep's statistics beside what the paper prints."""
     from coroboree.report.labels import STAT_LABELS, fmt_stat
-    from coroboree.study import DENOMINATOR_NOTE, PAPER_PRINTED, WITHIN_LABEL_NOTE
+    from coroboree.study.paper import DENOMINATOR_NOTE, PAPER_PRINTED, WITHIN_LABEL_NOTE
 
     marks = {"sync_success": "*", "learn_success": "*"}
     marks |= {"within_learner_std_learned": "**", "within_teacher_std_learned": "**"}
@@ -467,7 +467,7 @@ def _size(n: int) -> str:
 
 def gc_plan(plan: Any, freed: int | None, paths: bool) -> None:
     """``coro gc``: per category what is (or would be) freed; every path with ``paths``."""
-    from coroboree.housekeeping import CATEGORIES, QUARANTINE
+    from coroboree.store.gc import CATEGORIES, QUARANTINE
 
     n = len(plan.items)
     if freed is None:
@@ -494,7 +494,7 @@ def gc_plan(plan: Any, freed: int | None, paths: bool) -> None:
 
 def society_rounds(store: Any, res: Any) -> None:
     """Per round of a society: adoptions, diversity and the largest lineage."""
-    from coroboree import schemas
+    from coroboree.store import schemas
 
     echo(f"society of {len(res.members)} robots, {len(res.rounds) - 1} rounds")
     echo("round  learned  adopted  period clusters  mean d    largest lineage")
@@ -604,7 +604,7 @@ def _equivalence(c: Any) -> dict[str, Any]:
 
 def bench_gaits(res: Any, json_out: bool) -> None:
     """The gait-equivalence check, candidate and null side by side, then the verdict."""
-    from coroboree import equivalence as eq
+    from coroboree.method import equivalence as eq
 
     c, null = res.check, res.null
     if json_out:

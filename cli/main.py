@@ -46,7 +46,7 @@ class Options:
 
     def open_store(self, cfg: Any = None):
         """--store, else $CORO_STORE, else the config's store, else ./store."""
-        from coroboree.store import STORE_ENV, Store
+        from coroboree.store.store import STORE_ENV, Store
 
         if self.store is not None:
             return Store(self.store)
@@ -192,8 +192,8 @@ def command(name: str, *, runner: bool = False) -> Callable[[Callable[..., Any]]
 
 def _guarded(debug: bool, run: Callable[[], Any]) -> Any:
     from coroboree.errors import CoroError
-    from coroboree.genome import GenotypeError
-    from coroboree.store import StoreError
+    from coroboree.robot.genome import GenotypeError
+    from coroboree.store.store import StoreError
 
     try:
         return run()
@@ -324,7 +324,7 @@ def sim(
         plot_run(res.robot, res.trajectory, plot)
         fmt.echo(f"plot: {plot}")
     if video is not None:
-        from coroboree.sim.video import render_video
+        from coroboree.robot.sim.video import render_video
 
         frames = render_video(res.robot, res.trajectory, video, res.body)
         fmt.echo(f"video: {video} ({frames} frames)")
@@ -883,8 +883,8 @@ def sql(
     json_out: JsonOpt = False,
 ) -> None:
     """SQL over the done jobs: one view per table kind (pair_rows, sweeps, free_runs, ...), every row with its job_key."""
-    from coroboree import sql as store_sql
     from coroboree.errors import CoroError
+    from coroboree.store import sql as store_sql
 
     if csv_out and json_out:
         raise CoroError("--csv and --json exclude each other")

@@ -29,8 +29,8 @@ def heard(h: Any) -> None:
 def sound_pairs(store: Any, res: Any) -> bool:
     """What ``coro pairs --teachers-wav`` did, and per Γ and sound its outcomes; False when a
     job failed."""
-    from coroboree import schemas
     from coroboree.pipeline.sound import load_sound_sweep, sound_outcomes
+    from coroboree.store import schemas
 
     free_tables(res.free)
     ok = not report_failures(res.free.report, "free run")

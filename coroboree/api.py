@@ -17,16 +17,17 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from coroboree import analysis, schemas
 from coroboree.config import ExperimentConfig, RunnerConfig
 from coroboree.errors import CoroError
-from coroboree.housekeeping import GcPlan, apply_gc, plan_gc
+from coroboree.method import analysis
 from coroboree.pipeline import plan
 from coroboree.pipeline.freerun import FreeRuns, compute_free, free_runs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
 from coroboree.pipeline.legacy_import import ImportResult
-from coroboree.robots import Robot
-from coroboree.store import JobRecord, Store
+from coroboree.robot.robot import Robot
+from coroboree.store import schemas
+from coroboree.store.gc import GcPlan, apply_gc, plan_gc
+from coroboree.store.store import JobRecord, Store
 
 
 def import_legacy(path: Path, store: Store) -> ImportResult:
@@ -104,7 +105,7 @@ def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) ->
     """The robots a config's sweep uses: 'legacy' (the study's 36), 'study' (its 31: the 36
     less its own foot-draggers, by its published mean inputs), 'evolved', or robot ids a,b,c."""
     from coroboree.pipeline.legacy_import import study_robot_ids
-    from coroboree.robots import find_robot, robots_in_store
+    from coroboree.robot.robot import find_robot, robots_in_store
 
     legacy_kind = (schemas.LEGACY_ROBOTS.name,)
     source = source or cfg.robots.source
@@ -332,7 +333,7 @@ def run_chains(
     """``coro chain``: the config's transmission chains (``[chain]``, overridden by the
     arguments), over the robots of its robot set that step; with ``seed_wav`` every chain
     starts from that sound (``coro listen``'s teacher signal) instead of a robot."""
-    from coroboree import culture
+    from coroboree.method import culture
     from coroboree.pipeline import culture as culture_jobs
 
     cfg = _configured(cfg, "chain", chains=chains, length=length, seed_teacher=seed_teacher)
@@ -400,7 +401,7 @@ def run_society(
 def listen_settings(cfg: ExperimentConfig | None, impulse: float | None = None) -> Any:
     """How sound files become teacher signals under ``cfg`` (its stage length; without a config
     the protocol's default 60 s), with ``impulse`` z_raw per onset (default 50)."""
-    from coroboree import audio
+    from coroboree.method import audio
     from coroboree.pipeline.sound import ListenSettings
 
     n_frames = cfg.protocol.n_frames if cfg is not None else ListenSettings().n_frames
@@ -425,7 +426,7 @@ def _robot(cfg: ExperimentConfig, store: Store, ref: str) -> Robot:
     ``robot_set`` does)."""
     import re
 
-    from coroboree.robots import find_robot, robots_in_store
+    from coroboree.robot.robot import find_robot, robots_in_store
 
     try:
         return find_robot(store, ref)
@@ -604,7 +605,7 @@ def sonify(
     free run (the config's record-free job, run unless done) on both channels; a pair key:
     the teacher's signal as heard on the left, the learner's stage ``stage`` on the right (the
     pair is rerun: same key, same run)."""
-    from coroboree import audio
+    from coroboree.method import audio
     from coroboree.pipeline.freerun import load_free
     from coroboree.pipeline.pairs import heard_events, recorded_spec, simulate_pair
     from coroboree.pipeline.teachers import load_teacher
@@ -888,10 +889,10 @@ def simulate(
     seed: int,
 ) -> SimResult:
     """Run one robot freely (no filter input) for ``seconds`` on the config's body."""
-    from coroboree.control.params import seconds_to_frames
-    from coroboree.gaits import summarise
-    from coroboree.robots import assemble, find_robot
-    from coroboree.sim.episode import run_episode
+    from coroboree.method.gaits import summarise
+    from coroboree.robot.control.params import seconds_to_frames
+    from coroboree.robot.robot import assemble, find_robot
+    from coroboree.robot.sim.episode import run_episode
 
     if seconds <= 0:
         raise CoroError(f"the duration must be positive, got {seconds} s")
@@ -925,9 +926,9 @@ def bench_bodies(
 ) -> list[Any]:
     """``coro bench bodies``: physics alone vs the closed loop, per robot (default quad_01,
     hex_03); with ``physics`` overrides also on the candidate bodies, timed in turn."""
-    from coroboree import bench
-    from coroboree.control.params import seconds_to_frames
-    from coroboree.robots import find_robot, robots_in_store
+    from coroboree.pipeline import bench
+    from coroboree.robot.control.params import seconds_to_frames
+    from coroboree.robot.robot import find_robot, robots_in_store
 
     if robots:
         chosen = [find_robot(store, r.strip()) for r in robots.split(",")]
@@ -950,7 +951,7 @@ def bench_bodies(
 
 def bench_pairs(cfg: ExperimentConfig, store: Store, robots: str, n_pairs: int) -> Any:
     """``coro bench pairs``: pair jobs timed on one core, projected to the 930-pair sweep."""
-    from coroboree import bench
+    from coroboree.pipeline import bench
 
     seq = dataclasses.replace(cfg, runner=RunnerConfig(backend="sequential", workers=1))
     free = record_free(seq, store, robots or "quad_01,quad_05,hex_03,hex_08")
@@ -983,8 +984,8 @@ def bench_evolve(
     config's workers), and the projected hours of ``cfg``'s and the paper's whole evolution on
     ``workers`` workers (at the local parallel efficiency of each body); with ``physics``
     overrides the same on the candidate bodies (each genotype on both in turn)."""
-    from coroboree import bench
     from coroboree.config import load_config
+    from coroboree.pipeline import bench
 
     cand = candidate_config(cfg, physics)
     timed = [
@@ -1074,7 +1075,7 @@ def candidate_config(
 
 def _falls(store: Store, free: FreeRuns) -> list[str]:
     """Robots whose stored free run sank below the fall height (a share of standing height)."""
-    from coroboree.bodies.mujoco_body import FALL_HEIGHT_FRACTION
+    from coroboree.robot.bodies.mujoco_body import FALL_HEIGHT_FRACTION
 
     out = []
     for r in free.robots:
@@ -1111,7 +1112,7 @@ def _replicate_runs(
     progress: Progress,
 ) -> Any:
     """Free runs of ``robots`` and a pair sweep of ``pair_ids`` on each replicate's free runs."""
-    from coroboree import equivalence
+    from coroboree.method import equivalence
     from coroboree.pipeline.pairs import compute_pair, compute_sweep
 
     specs = [plan.free_specs(cfg, robots, replicate=k) for k in replicates]
@@ -1160,8 +1161,8 @@ def gait_check(
     Both sides run ``replicates`` free runs of the study's 36 robots and, on each, a pair
     sweep at ``gamma`` of the first ``per_morphology`` robots of each morphology that step on
     the reference bodies (90 pairs with 5); a third set of reference replicates gives the
-    null. Compared by :mod:`coroboree.equivalence`; every run is a stored job (resumable)."""
-    from coroboree import equivalence
+    null. Compared by :mod:`coroboree.method.equivalence`; every run is a stored job (resumable)."""
+    from coroboree.method import equivalence
 
     if replicates < 1:
         raise CoroError(f"--replicates must be at least 1, got {replicates}")
@@ -1194,7 +1195,7 @@ def gait_check(
 def bench_generations(cfg: ExperimentConfig, generations: int = 2) -> list[Any]:
     """``coro bench generation``: ``generations`` whole NSGA-III generations per morphology at
     ``cfg``'s scale (population, evaluations, stage length) on its workers, timed."""
-    from coroboree import bench
+    from coroboree.pipeline import bench
 
     if generations < 1:
         raise CoroError(f"--generations must be at least 1, got {generations}")
@@ -1275,7 +1276,7 @@ def check_calibration(
 ) -> dict[str, Any]:
     """The calibration targets on the config's bodies, measured on the record-free runs of the
     study's 36 robots (the project's own seeds, one run each), per morphology."""
-    from coroboree import calibration as cal
+    from coroboree.method import calibration as cal
     from coroboree.pipeline import calibration as pcal
     from coroboree.pipeline.freerun import load_free
 

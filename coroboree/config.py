@@ -17,8 +17,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from coroboree.control.params import seconds_to_frames
 from coroboree.errors import ConfigError
+from coroboree.robot.control.params import seconds_to_frames
 
 BACKENDS = ("loky", "threading", "sequential", "dask", "ray")
 ROBOT_SOURCES = ("evolved", "legacy", "study")
@@ -215,7 +215,7 @@ class CalibrationConfig:
     hex: dict[str, Any] = field(default_factory=dict)
 
     def validate(self, key: str) -> None:
-        from coroboree.calibration import TERMS
+        from coroboree.method.calibration import TERMS
 
         _check(
             len(self.order) > 0 and all(m in ("quad", "hex") for m in self.order),
@@ -243,7 +243,7 @@ class CalibrationConfig:
 
     def space(self, morphology: str, key: str = "") -> dict[str, tuple[float, float]]:
         """The search space of ``morphology``: parameter → (low, high), checked."""
-        from coroboree.bodies.registry import space_parameter
+        from coroboree.robot.bodies.registry import space_parameter
 
         out = {}
         for name, rng in sorted(getattr(self, morphology).items()):
@@ -358,14 +358,14 @@ class ExperimentConfig:
 
     def body(self, morphology: str) -> Any:
         """The body parameters of ``morphology`` with this config's ``[bodies]`` overrides."""
-        from coroboree.bodies.registry import body_params
+        from coroboree.robot.bodies.registry import body_params
 
         return body_params(morphology, self.bodies.get(morphology))
 
     def teacher_body(self, morphology: str) -> Any:
         """The body a teacher of ``morphology`` runs its free run on: the config's body, unless
         ``teacher_bodies_from`` names another config's bodies (or "default")."""
-        from coroboree.bodies.registry import body_params
+        from coroboree.robot.bodies.registry import body_params
 
         if not self.teacher_bodies_from:
             return self.body(morphology)

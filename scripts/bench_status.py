@@ -28,9 +28,9 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from coroboree import schemas
-from coroboree.social import ProtocolParams
-from coroboree.store import JobSpec, Store, job_spec
+from coroboree.method.social import ProtocolParams
+from coroboree.store import schemas
+from coroboree.store.store import JobSpec, Store, job_spec
 
 LIMBS = {"quad": 4, "hex": 6}
 

@@ -41,7 +41,7 @@ def legacy_dir() -> Path:
 
 def random_genotypes(morphology: str, seed: int) -> tuple[list[int], list[int]]:
     """A random CPG+body and filter genotype with genes in 1..10."""
-    from coroboree.morphology import get_morphology
+    from coroboree.robot.morphology import get_morphology
 
     layout = get_morphology(morphology)
     rng = np.random.default_rng(seed)

@@ -13,10 +13,11 @@ from typing import Any
 
 import pyarrow as pa
 
-from coroboree import analysis, schemas
 from coroboree.config import RunnerConfig
+from coroboree.method import analysis
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
-from coroboree.store import JobRecord, JobSpec, Store, StoreError, job_spec
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, JobSpec, Store, StoreError, job_spec
 
 
 def analysis_spec(sweep: JobRecord) -> JobSpec:

@@ -23,9 +23,8 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import schemas
-from coroboree.bodies.registry import body_from_key, body_params, overrides_from, params_dict
-from coroboree.calibration import (
+from coroboree.errors import CoroError
+from coroboree.method.calibration import (
     DEFAULT_WEIGHTS,
     CandidateTask,
     RobotRun,
@@ -33,12 +32,13 @@ from coroboree.calibration import (
     evaluate,
     run_candidate,
 )
-from coroboree.control.params import seconds_to_frames
-from coroboree.errors import CoroError
-from coroboree.evolution.problems import BatchProblem
-from coroboree.legacy import StudyFreeRuns
+from coroboree.method.evolution.problems import BatchProblem
+from coroboree.robot.bodies.registry import body_from_key, body_params, overrides_from, params_dict
+from coroboree.robot.control.params import seconds_to_frames
 from coroboree.seeds import derive_seed
-from coroboree.store import JobSpec, Store, job_spec
+from coroboree.store import schemas
+from coroboree.store.store import JobSpec, Store, job_spec
+from coroboree.study.legacy import StudyFreeRuns
 
 MORPHS = ("quad", "hex")
 
@@ -52,7 +52,7 @@ def study_free_spec(digests: dict[str, str]) -> JobSpec:
 
 def import_study_free_runs(path: Path, store: Store) -> JobSpec:
     """Import the study's free-run measures (a pure import: nothing is simulated)."""
-    from coroboree.legacy import load_study_free_runs
+    from coroboree.study.legacy import load_study_free_runs
 
     study = load_study_free_runs(Path(path))
     spec = study_free_spec(study.digests)
@@ -302,7 +302,7 @@ class CalibrationProblem(BatchProblem):
 
 
 def robot_decay(row: dict[str, Any]) -> float:
-    from coroboree.genome import decode_filter
+    from coroboree.robot.genome import decode_filter
 
     return decode_filter(row["morphology"], row["filter"]).decay
 
@@ -316,8 +316,8 @@ def compute_calibrate(
     import pyarrow.parquet as pq
     from pymoo.algorithms.soo.nonconvex.cmaes import SimpleCMAES
 
-    from coroboree.evolution.driver import EvolutionRun
-    from coroboree.evolution.operators import generation_termination
+    from coroboree.method.evolution.driver import EvolutionRun
+    from coroboree.method.evolution.operators import generation_termination
 
     p = spec.params
     morph = p["morphology"]

@@ -21,9 +21,9 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import analysis, culture, metrics, schemas
-from coroboree.control.params import FRAME_SECONDS
 from coroboree.errors import CoroError
+from coroboree.method import analysis, culture, metrics
+from coroboree.method.social import ProtocolParams, teacher_input
 from coroboree.pipeline.freerun import FreeRuns, job_robot, load_free
 from coroboree.pipeline.jobs import Job, Progress, RunReport, run_jobs
 from coroboree.pipeline.pairs import compute_pair, pair_spec
@@ -35,9 +35,10 @@ from coroboree.pipeline.teachers import (
     load_teacher,
     teacher_record,
 )
-from coroboree.robots import Robot
-from coroboree.social import ProtocolParams, teacher_input
-from coroboree.store import JobRecord, JobSpec, Store, job_spec
+from coroboree.robot.control.params import FRAME_SECONDS
+from coroboree.robot.robot import Robot
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, JobSpec, Store, job_spec
 
 # --- what every learning of a chain or society is -----------------------------------------------
 

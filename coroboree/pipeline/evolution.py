@@ -24,12 +24,12 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import schemas
-from coroboree.bodies.registry import body_from_key, params_dict
-from coroboree.control.params import FRAME_SECONDS, seconds_to_frames
 from coroboree.errors import CoroError
+from coroboree.robot.bodies.registry import body_from_key, params_dict
+from coroboree.robot.control.params import FRAME_SECONDS, seconds_to_frames
 from coroboree.seeds import derive_seed
-from coroboree.store import JobRecord, JobSpec, Store, job_spec
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, JobSpec, Store, job_spec
 
 MORPHS = ("quad", "hex")
 Z_MAX = 100
@@ -141,8 +141,8 @@ def run_evolution(
 
     import pyarrow.parquet as pq
 
-    from coroboree.evolution.driver import EvolutionRun
-    from coroboree.evolution.operators import generation_termination
+    from coroboree.method.evolution.driver import EvolutionRun
+    from coroboree.method.evolution.operators import generation_termination
 
     folder = store.checkpoint_dir(spec.kind, spec.key)
     state = folder / "state.pkl"
@@ -197,7 +197,7 @@ def _input(store: Store, kind: schemas.JobKind, key: str, table: str) -> tuple[J
 
 def _locomotion_problem(evolve_params: dict[str, Any], runner: Any) -> Any:
     from coroboree.config import EvolutionConfig
-    from coroboree.evolution.problems import locomotion_problem
+    from coroboree.method.evolution.problems import locomotion_problem
 
     p = evolve_params
     evo = EvolutionConfig(**_tuples(p["evolution"]))
@@ -209,7 +209,7 @@ def compute_evolve(
     spec: JobSpec, store: Store, *, runner: Any, resume: bool, progress: Any
 ) -> dict[str, pa.Table]:
     """An evolve job: the NSGA-III locomotion run of its parameters."""
-    from coroboree.evolution.operators import locomotion_algorithm
+    from coroboree.method.evolution.operators import locomotion_algorithm
 
     p = spec.params
     evo, problem = _locomotion_problem(dict(p), runner)
@@ -228,7 +228,7 @@ def compute_evolve(
 
 def compute_reevaluate(spec: JobSpec, store: Store, *, runner: Any) -> dict[str, pa.Table]:
     """A reevaluate job: its evolve job's final population, median of k evaluations."""
-    from coroboree.evolution.problems import reevaluate_locomotion
+    from coroboree.method.evolution.problems import reevaluate_locomotion
 
     evo_rec, rows = _input(store, schemas.EVOLVE, spec.inputs["evolve"], "final")
     _, problem = _locomotion_problem(evo_rec.params, runner)
@@ -239,8 +239,8 @@ def compute_reevaluate(spec: JobSpec, store: Store, *, runner: Any) -> dict[str,
 
 def compute_select(spec: JobSpec, store: Store, *, runner: Any) -> dict[str, pa.Table]:
     """A select job: Eq. 5 on the re-evaluated population, and each pick's free period."""
-    from coroboree.entrainment import FreePeriodTask, free_period
-    from coroboree.selection import select_eq5_details
+    from coroboree.method.entrainment import FreePeriodTask, free_period
+    from coroboree.method.selection import select_eq5_details
 
     re_rec, rows = _input(store, schemas.REEVALUATE, spec.inputs["reevaluate"], "final")
     evo_rec = store.record(schemas.EVOLVE.name, re_rec.ingredients["inputs"]["evolve"])
@@ -291,8 +291,8 @@ def compute_filter(
 ) -> dict[str, pa.Table]:
     """A filter-evolve job: NSGA-III on the filter genes of one selected robot."""
     from coroboree.config import FilterEvolutionConfig
-    from coroboree.evolution.operators import filter_algorithm
-    from coroboree.evolution.problems import entrainment_problem
+    from coroboree.method.evolution.operators import filter_algorithm
+    from coroboree.method.evolution.problems import entrainment_problem
 
     p = spec.params
     fcfg = FilterEvolutionConfig(**_tuples(p["filter_evolution"]))

@@ -13,13 +13,13 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import schemas
-from coroboree.bodies.registry import body_from_key, params_dict
-from coroboree.control.params import BURN_IN_SUBSTEPS, FRAME_SECONDS, seconds_to_frames
-from coroboree.gaits import summarise
-from coroboree.robots import Robot, assemble, robot_from_genes
-from coroboree.sim.episode import Trajectory, run_episode
-from coroboree.store import JobRecord, JobSpec, Store, job_spec
+from coroboree.method.gaits import summarise
+from coroboree.robot.bodies.registry import body_from_key, params_dict
+from coroboree.robot.control.params import BURN_IN_SUBSTEPS, FRAME_SECONDS, seconds_to_frames
+from coroboree.robot.robot import Robot, assemble, robot_from_genes
+from coroboree.robot.sim.episode import Trajectory, run_episode
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, JobSpec, Store, job_spec
 
 DRAGGER_INPUT = 0.5
 

@@ -1,6 +1,6 @@
 """Running content-addressed jobs: skip what is done, run the rest, record failures.
 
-A :class:`Job` pairs a :class:`~coroboree.store.JobSpec` with a top-level
+A :class:`Job` pairs a :class:`~coroboree.store.store.JobSpec` with a top-level
 function ``compute(spec, store) -> {table: pyarrow.Table}``. :func:`run_jobs`
 checks every job's status in the store and runs the missing ones — on joblib
 workers (each worker writes its own result into the store, so durability
@@ -27,7 +27,7 @@ import pyarrow as pa
 
 from coroboree.config import RunnerConfig
 from coroboree.errors import CoroError
-from coroboree.store import JobSpec, Store
+from coroboree.store.store import JobSpec, Store
 
 Compute = Callable[[JobSpec, Store], dict[str, pa.Table]]
 

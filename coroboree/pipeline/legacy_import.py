@@ -1,6 +1,6 @@
 """The legacy-import jobs: the study's published robots and pair sweeps, as store tables.
 
-``coroboree.legacy`` parses the files; this module turns them into one
+``coroboree.study.legacy`` parses the files; this module turns them into one
 ``legacy-robots`` job and one ``legacy-pairs`` job per Γ. Every table is built
 before any is written, so a failure leaves the store as it was.
 """
@@ -11,9 +11,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from coroboree import schemas
-from coroboree.legacy import LegacyRobot, LegacySweep, load_robots, load_sweeps
-from coroboree.store import JobSpec, Store, job_spec
+from coroboree.store import schemas
+from coroboree.store.store import JobSpec, Store, job_spec
+from coroboree.study.legacy import LegacyRobot, LegacySweep, load_robots, load_sweeps
 
 
 @dataclass(frozen=True)
@@ -133,7 +133,7 @@ def study_pairs(store: Store, gamma: float = 10.0) -> Any:
 
 def study_robot_ids(store: Store) -> list[str] | None:
     """The study's kept robots (mean input as a teacher > 0.5 in its own published table)."""
-    from coroboree.analysis import kept_robots
+    from coroboree.method.analysis import kept_robots
 
     df = study_pairs(store)
     return None if df is None else kept_robots(df)

@@ -17,14 +17,15 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import analysis, schemas
+from coroboree.method import analysis
+from coroboree.method.social import ProtocolParams, StageRun, pair_measures, run_pair
 from coroboree.pipeline.freerun import job_body, job_robot, load_free
 from coroboree.pipeline.jobs import Job
 from coroboree.pipeline.teachers import FREE, Teacher, learned_signal_table, load_teacher
-from coroboree.robots import assemble
+from coroboree.robot.robot import assemble
 from coroboree.seeds import key_seed
-from coroboree.social import ProtocolParams, StageRun, pair_measures, run_pair
-from coroboree.store import JobRecord, JobSpec, Store, job_spec
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, JobSpec, Store, job_spec
 
 
 def pair_spec(

@@ -12,16 +12,16 @@ from typing import Any
 
 import numpy as np
 
-from coroboree import schemas
 from coroboree.errors import CoroError
+from coroboree.method.social import ProtocolParams
 from coroboree.pipeline import evolution as evo
 from coroboree.pipeline.analysis import analysis_spec
 from coroboree.pipeline.freerun import FreeRuns, FreeRunSettings, free_runs, free_spec
 from coroboree.pipeline.pairs import pair_spec, recorded_spec, sweep_spec, telling_trace_jobs
-from coroboree.robots import Robot, robot_from_genes, robots_in_store
+from coroboree.robot.robot import Robot, robot_from_genes, robots_in_store
 from coroboree.seeds import derive_seed
-from coroboree.social import ProtocolParams
-from coroboree.store import JobSpec, Store
+from coroboree.store import schemas
+from coroboree.store.store import JobSpec, Store
 
 
 @dataclass(frozen=True)

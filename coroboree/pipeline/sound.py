@@ -5,7 +5,7 @@ A ``sound`` job is keyed by the sha256 of the file's bytes and the settings
 by its name or path: the same bytes under another name are the same job. Its
 tables: ``summary`` (one row), ``onsets`` (the file's onset times) and
 ``signal`` (the impulse train on the 15 ms frames, looped or cut to the stage,
-``coroboree.audio``). A pair job with ``teacher_source = "sound"`` has a sound
+``coroboree.method.audio``). A pair job with ``teacher_source = "sound"`` has a sound
 job as its teacher input (``pipeline.teachers``).
 
 Sound teachers do not enter the robot sweeps (``pair-sweep``), whose analysis
@@ -24,14 +24,15 @@ import numpy as np
 import pandas as pd
 import pyarrow as pa
 
-from coroboree import analysis, audio, schemas
-from coroboree.control.params import FRAME_SECONDS
 from coroboree.errors import CoroError
+from coroboree.method import analysis, audio
+from coroboree.method.social import ProtocolParams
 from coroboree.pipeline.pairs import pair_spec
 from coroboree.pipeline.teachers import SOUND
+from coroboree.robot.control.params import FRAME_SECONDS
 from coroboree.seeds import derive_seed
-from coroboree.social import ProtocolParams
-from coroboree.store import JobRecord, JobSpec, Store, job_spec
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, JobSpec, Store, job_spec
 
 LENGTH_RULE = "loop when shorter, cut when longer"  # audio.onset_counts
 SOUND_SUFFIXES = (".wav",)

@@ -9,7 +9,7 @@ ordinary pairs are what they always were):
   events in its self-synchronised stage (its ``learned_signal`` table), so a
   learned gait can teach the next learner (transmission chains);
 - ``"sound"`` — a ``sound`` job (``coro listen``): a sound file's onsets,
-  one impulse each, fitted to the stage (``coroboree.audio``); no body, so
+  one impulse each, fitted to the stage (``coroboree.method.audio``); no body, so
   its period (``audio.sound_period``) is given in frames;
 
 Every source gives the same :class:`Teacher`: z_raw (50 per step event), the
@@ -26,9 +26,10 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from coroboree import metrics, schemas
-from coroboree.sim.episode import Trajectory
-from coroboree.store import JobRecord, Store
+from coroboree.method import metrics
+from coroboree.robot.sim.episode import Trajectory
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, Store
 
 FREE, LEARNED, SOUND = "free", "learned", "sound"
 SOURCE_KINDS = {
@@ -106,7 +107,7 @@ def load_teacher(store: Store, params: dict[str, Any], key: str) -> Teacher:
             free.motor,
         )
     if source == SOUND:  # a sound file's onsets: one channel, no body
-        from coroboree.audio import sound_period
+        from coroboree.method.audio import sound_period
 
         signal = store.read_table(rec, "signal")
         z_raw = signal["z_raw"].to_numpy()

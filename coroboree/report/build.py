@@ -19,7 +19,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
-from coroboree import analysis, schemas, study
+from coroboree.method import analysis
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.pairs import sweep_pair_keys
 from coroboree.report import figures, replication
@@ -28,7 +28,9 @@ from coroboree.report.labels import FOOTNOTES, KIND_LABELS, STAT_LABELS, fmt_sta
 from coroboree.report.pairplot import plot_pair
 from coroboree.report.sound import sound_section
 from coroboree.report.template import esc, figure_html, page, skipped_html, stats_table_html
-from coroboree.store import JobRecord, Store, StoreError
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, Store, StoreError
+from coroboree.study import paper as study_paper
 
 SWEEP_KINDS = tuple(k.name for k in schemas.SWEEP_KINDS)
 PAPER_GAMMA = 10.0  # the paper's printed numbers are for Γ = 10 s⁻¹
@@ -434,7 +436,7 @@ def stats_table(gamma: float, sweeps: list[Sweep], paper_column: bool = True) ->
             label += f' <sup><a href="#note-{mark}">{mark}</a></sup>'
         cells = [label]
         if paper_column:
-            printed = study.PAPER_PRINTED.get(key) if paper else None
+            printed = study_paper.PAPER_PRINTED.get(key) if paper else None
             cells.append(esc(printed[1]) if printed else "–")
         cells += [esc(fmt_stat(key, s.stats)) for s in sweeps]
         cells += ["not in the store"] * (len(heads) - len(cells))
@@ -609,8 +611,8 @@ def build_report(store: Store, out_dir: Path) -> Path:
     stats_html.append(
         '<p class="foot">Rates use the correct denominators (n·(n−1) pairs). The paper\'s column '
         "quotes what it prints, for Γ = 10 s⁻¹.</p>"
-        f'<p class="foot" id="note-a"><sup>a</sup> {esc(study.DENOMINATOR_NOTE)}</p>'
-        f'<p class="foot" id="note-b"><sup>b</sup> {esc(study.WITHIN_LABEL_NOTE)}</p>'
+        f'<p class="foot" id="note-a"><sup>a</sup> {esc(study_paper.DENOMINATOR_NOTE)}</p>'
+        f'<p class="foot" id="note-b"><sup>b</sup> {esc(study_paper.WITHIN_LABEL_NOTE)}</p>'
     )
     body += stats_html
     if any(s.study_robots and not s.legacy for s in sweeps):

@@ -11,10 +11,10 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from coroboree import schemas
 from coroboree.report.style import COLORS, MORPH_COLORS, figure, note, panel_label, save
 from coroboree.report.template import esc
-from coroboree.store import JobRecord, Store, StoreError
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord, Store, StoreError
 
 # --- chains -----------------------------------------------------------------------------------
 

@@ -19,8 +19,7 @@ from matplotlib.patches import Patch
 from matplotlib.ticker import LogLocator, MaxNLocator
 from mpl_toolkits.axes_grid1 import make_axes_locatable
 
-from coroboree import analysis
-from coroboree.control.params import FRAME_SECONDS
+from coroboree.method import analysis
 from coroboree.report.pairplot import autocorr_curves, plot_autocorrs
 from coroboree.report.style import (
     COLORS,
@@ -36,6 +35,7 @@ from coroboree.report.style import (
     panel_label,
     save,
 )
+from coroboree.robot.control.params import FRAME_SECONDS
 
 PERIOD_RATIO_RANGE = (1 / 8, 16.0)  # Fig. 4A's x range; ratios beyond go to the end bins
 SCATTER_FLOOR = 1e-4  # Fig. 5: d values below this (zero included) are drawn at it

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from coroboree import schemas
+from coroboree.store import schemas
 
 KIND_LABELS = {
     schemas.LEGACY_PAIRS.name: "the study's published data",

@@ -7,9 +7,9 @@ from typing import Any
 
 import numpy as np
 
-from coroboree import metrics
-from coroboree.control.params import FRAME_SECONDS
+from coroboree.method import metrics
 from coroboree.report.style import COLORS, figure, save
+from coroboree.robot.control.params import FRAME_SECONDS
 
 
 def autocorr_curves(traces: dict[str, Any], max_lag: int) -> dict[str, np.ndarray]:

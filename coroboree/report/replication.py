@@ -19,8 +19,9 @@ import numpy as np
 import pandas as pd
 from scipy.stats import ks_2samp, spearmanr
 
-from coroboree import analysis, schemas
+from coroboree.method import analysis
 from coroboree.report.style import COLORS, figure, note, save
+from coroboree.store import schemas
 
 #: The study's published per-pair measures compared as distributions (heights are in the
 #: study's own units, so they are compared by rank in the per-robot plots, not here).

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from coroboree.control.params import FRAME_SECONDS
-from coroboree.robots import Robot
-from coroboree.sim.episode import Trajectory
+from coroboree.robot.control.params import FRAME_SECONDS
+from coroboree.robot.robot import Robot
+from coroboree.robot.sim.episode import Trajectory
 
 
 def plot_run(robot: Robot, traj: Trajectory, path: Path, window_s: float = 5.0) -> None:
@@ -18,7 +18,7 @@ def plot_run(robot: Robot, traj: Trajectory, path: Path, window_s: float = 5.0) 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from coroboree.morphology import get_morphology
+    from coroboree.robot.morphology import get_morphology
 
     layout = get_morphology(robot.morphology)
     m = layout.n_limbs

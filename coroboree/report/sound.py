@@ -6,11 +6,11 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-from coroboree import schemas
 from coroboree.pipeline.sound import load_sound_sweep, sound_outcomes
 from coroboree.report.soundplot import plot_sound_outcomes
 from coroboree.report.template import esc, stats_table_html
-from coroboree.store import Store, StoreError
+from coroboree.store import schemas
+from coroboree.store.store import Store, StoreError
 
 Render = Callable[[str, str, str, Callable[[Path], None]], str]
 

@@ -9,9 +9,9 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from coroboree import audio, metrics
-from coroboree.control.params import FRAME_SECONDS
+from coroboree.method import audio, metrics
 from coroboree.report.style import COLORS, MORPH_COLORS, figure, note, panel_label, save
+from coroboree.robot.control.params import FRAME_SECONDS
 
 
 def plot_heard(heard: Any, path: Path, window_s: float = 8.0) -> None:

@@ -13,8 +13,8 @@ from coroboree.config import (
     RobotsConfig,
     RunnerConfig,
 )
-from coroboree.legacy import CALIBRATION_STEMS, load_study_free_runs
-from coroboree.store import Store
+from coroboree.store.store import Store
+from coroboree.study.legacy import CALIBRATION_STEMS, load_study_free_runs
 
 pytestmark = pytest.mark.golden
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree.control.controller import Controller
-from coroboree.control.params import NEURON_DT, RAMP_FRAMES
-from coroboree.genome import decode_controller
+from coroboree.robot.control.controller import Controller
+from coroboree.robot.control.params import NEURON_DT, RAMP_FRAMES
+from coroboree.robot.genome import decode_controller
 
 pytestmark = pytest.mark.golden
 

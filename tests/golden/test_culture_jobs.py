@@ -11,12 +11,14 @@ from pathlib import Path
 
 import pytest
 
-from coroboree import api, culture, schemas
+from coroboree import api
 from coroboree.config import RunnerConfig, load_config
+from coroboree.method import culture
 from coroboree.pipeline import culture as culture_jobs
 from coroboree.pipeline import pairs as pair_jobs
 from coroboree.pipeline.pairs import recorded_spec
-from coroboree.store import Store
+from coroboree.store import schemas
+from coroboree.store.store import Store
 from tests.conftest import REPO, coro, done_count, done_tables, wait_for_done
 
 pytestmark = pytest.mark.golden

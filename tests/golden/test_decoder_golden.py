@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree.genome import decode_controller
+from coroboree.robot.genome import decode_controller
 
 pytestmark = pytest.mark.golden
 

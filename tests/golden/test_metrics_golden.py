@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from coroboree import metrics
+from coroboree.method import metrics
 
 pytestmark = pytest.mark.golden
 

@@ -12,8 +12,8 @@ import pytest
 from coroboree import api
 from coroboree.config import RunnerConfig, load_config
 from coroboree.pipeline import pairs
-from coroboree.schemas import PAIRS
-from coroboree.store import Store
+from coroboree.store.schemas import PAIRS
+from coroboree.store.store import Store
 from tests.conftest import coro
 
 pytestmark = pytest.mark.golden

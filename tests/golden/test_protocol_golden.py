@@ -7,10 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from coroboree.bodies.standin import StandInBody
-from coroboree.control.controller import Controller
-from coroboree.genome import decode_controller
-from coroboree.social import ProtocolParams, run_pair, sensors_of
+from coroboree.method.social import ProtocolParams, run_pair, sensors_of
+from coroboree.robot.bodies.standin import StandInBody
+from coroboree.robot.control.controller import Controller
+from coroboree.robot.genome import decode_controller
 
 pytestmark = pytest.mark.golden
 

@@ -6,7 +6,7 @@ import pytest
 
 from coroboree.api import import_legacy
 from coroboree.report.build import build_report
-from coroboree.store import Store
+from coroboree.store.store import Store
 from tests.unit.test_report import check_report
 
 pytestmark = pytest.mark.golden

@@ -8,10 +8,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from coroboree import api, schemas
+from coroboree import api
 from coroboree.config import RunnerConfig, load_config
 from coroboree.pipeline.freerun import load_free
-from coroboree.store import Store
+from coroboree.store import schemas
+from coroboree.store.store import Store
 from tests.conftest import REPO
 
 pytestmark = pytest.mark.golden

@@ -96,15 +96,15 @@ def test_no_import_cycles():
 def test_the_science_does_not_import_the_pipeline_or_the_cli():
     graph = import_graph()
     method = [
-        "coroboree.genome",
-        "coroboree.metrics",
-        "coroboree.social",
-        "coroboree.entrainment",
-        "coroboree.objectives",
-        "coroboree.analysis",
-        "coroboree.control.controller",
-        "coroboree.sim.episode",
-        "coroboree.sim.compiled",
+        "coroboree.robot.genome",
+        "coroboree.method.metrics",
+        "coroboree.method.social",
+        "coroboree.method.entrainment",
+        "coroboree.method.objectives",
+        "coroboree.method.analysis",
+        "coroboree.robot.control.controller",
+        "coroboree.robot.sim.episode",
+        "coroboree.robot.sim.compiled",
     ]
     for name in method:
         bad = {

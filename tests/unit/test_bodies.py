@@ -7,14 +7,14 @@ import dataclasses
 import numpy as np
 import pytest
 
-from coroboree.bodies.mujoco_body import MujocoBody, substeps_per_frame
-from coroboree.bodies.registry import body_params
-from coroboree.bodies.standin import StandInBody
-from coroboree.control.controller import Controller
 from coroboree.errors import ConfigError
-from coroboree.genome import decode_controller
-from coroboree.sim.episode import SimulationError, run_episode
-from coroboree.social import Delays, LIFFeedback, ProtocolParams
+from coroboree.method.social import Delays, LIFFeedback, ProtocolParams
+from coroboree.robot.bodies.mujoco_body import MujocoBody, substeps_per_frame
+from coroboree.robot.bodies.registry import body_params
+from coroboree.robot.bodies.standin import StandInBody
+from coroboree.robot.control.controller import Controller
+from coroboree.robot.genome import decode_controller
+from coroboree.robot.sim.episode import SimulationError, run_episode
 from tests.conftest import random_genotypes
 
 FIELDS = (
@@ -203,7 +203,7 @@ def test_collision_feet_keeps_only_feet_and_torso_on_the_floor(morph):
 
 
 def test_a_neutral_new_field_stays_out_of_job_keys():
-    from coroboree.bodies.registry import KEY_NEUTRAL, body_from_key, params_dict
+    from coroboree.robot.bodies.registry import KEY_NEUTRAL, body_from_key, params_dict
 
     for morph in ("quad", "hex"):
         default = body_params(morph)

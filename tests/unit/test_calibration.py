@@ -5,16 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree.bodies.registry import body_params, overrides_from
-from coroboree.calibration import DEFAULT_WEIGHTS, RobotRun, evaluate, period_ok
 from coroboree.errors import ConfigError
-from coroboree.legacy import StudyFreeRuns
+from coroboree.method.calibration import DEFAULT_WEIGHTS, RobotRun, evaluate, period_ok
 from coroboree.pipeline.calibration import (
     calibrated_toml,
     decode,
     searched,
     start_point,
 )
+from coroboree.robot.bodies.registry import body_params, overrides_from
+from coroboree.study.legacy import StudyFreeRuns
 
 IDS = [f"hex_{i:02d}" for i in range(8)]
 
@@ -111,9 +111,9 @@ def test_cmaes_resumes_from_a_checkpoint_bit_for_bit():
 
     from pymoo.algorithms.soo.nonconvex.cmaes import SimpleCMAES
 
-    from coroboree.evolution.driver import EvolutionRun
-    from coroboree.evolution.operators import generation_termination
-    from coroboree.evolution.problems import BatchProblem
+    from coroboree.method.evolution.driver import EvolutionRun
+    from coroboree.method.evolution.operators import generation_termination
+    from coroboree.method.evolution.problems import BatchProblem
 
     @dataclass(frozen=True)
     class Point:

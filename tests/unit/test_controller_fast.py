@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree.control.controller import Controller, initial_state
-from coroboree.genome import decode_controller
+from coroboree.robot.control.controller import Controller, initial_state
+from coroboree.robot.genome import decode_controller
 from tests.conftest import random_genotypes
 
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree import culture
+from coroboree.method import culture
 
 ROBOTS = [f"r{i}" for i in range(8)]
 
@@ -85,7 +85,7 @@ def test_period_clusters_split_at_relative_gaps():
 
 
 def test_mean_pairwise_d_is_zero_for_identical_gaits_and_positive_otherwise():
-    from coroboree import metrics
+    from coroboree.method import metrics
 
     t = np.arange(4000) * 0.015
     a = 10 + np.sin(2 * np.pi * t / 0.5)

@@ -5,10 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree import metrics
-from coroboree.control.controller import Controller
-from coroboree.control.params import NEURON_DT
-from coroboree.entrainment import (
+from coroboree.method import metrics
+from coroboree.method.entrainment import (
     EntrainmentTask,
     evaluate_entrainment,
     filter_scores,
@@ -18,7 +16,9 @@ from coroboree.entrainment import (
     stimulus,
     stimulus_lowpass,
 )
-from coroboree.genome import decode_controller
+from coroboree.robot.control.controller import Controller
+from coroboree.robot.control.params import NEURON_DT
+from coroboree.robot.genome import decode_controller
 from tests.conftest import random_genotypes
 
 
@@ -69,8 +69,8 @@ def test_period_score() -> None:
 
 
 def test_silent_std_matches_a_zero_input_episode() -> None:
-    from coroboree.bodies.mujoco_body import MujocoBody
-    from coroboree.sim.episode import run_episode
+    from coroboree.robot.bodies.mujoco_body import MujocoBody
+    from coroboree.robot.sim.episode import run_episode
 
     cpg_body, filt = random_genotypes("quad", 5)
     spec = decode_controller("quad", cpg_body, filt)

@@ -7,10 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from coroboree import api, equivalence
+from coroboree import api
 from coroboree.config import ExperimentConfig
-from coroboree.equivalence import Runs, compare
 from coroboree.errors import CoroError
+from coroboree.method import equivalence
+from coroboree.method.equivalence import Runs, compare
 
 ROBOTS = {f"quad_{i:02d}": "quad" for i in range(8)} | {f"hex_{i:02d}": "hex" for i in range(8)}
 
@@ -122,9 +123,9 @@ def test_physics_options_are_parsed_and_checked():
 
 
 def test_replicate_free_runs_have_their_own_keys_and_seeds():
-    from coroboree.bench import demo_robot
-    from coroboree.bodies.registry import body_params
+    from coroboree.pipeline.bench import demo_robot
     from coroboree.pipeline.freerun import FreeRunSettings, free_spec
+    from coroboree.robot.bodies.registry import body_params
 
     robot, body, settings = demo_robot("quad"), body_params("quad"), FreeRunSettings()
     plain = free_spec(robot, settings, body)

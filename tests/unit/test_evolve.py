@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from coroboree.config import EvolutionConfig, FilterEvolutionConfig, RunnerConfig
-from coroboree.evolution.driver import EvolutionRun, read_checkpoint
-from coroboree.evolution.operators import (
+from coroboree.method.evolution.driver import EvolutionRun, read_checkpoint
+from coroboree.method.evolution.operators import (
     UniformIntegerMutation,
     filter_algorithm,
     generation_termination,
@@ -18,7 +18,7 @@ from coroboree.evolution.operators import (
     make_nsga3,
     reference_directions,
 )
-from coroboree.evolution.problems import (
+from coroboree.method.evolution.problems import (
     GENE_HIGH,
     GENE_LOW,
     BatchProblem,
@@ -215,8 +215,8 @@ def test_evaluate_locomotion_short_episode_is_deterministic() -> None:
 
 
 def test_unstable_simulation_gives_the_worst_fitness(monkeypatch: pytest.MonkeyPatch) -> None:
-    from coroboree.evolution.problems import WORST_LOCOMOTION
-    from coroboree.sim import episode
+    from coroboree.method.evolution.problems import WORST_LOCOMOTION
+    from coroboree.robot.sim import episode
 
     calls = []
 

@@ -13,11 +13,11 @@ import json
 import numpy as np
 import pytest
 
-from coroboree.bodies.standin import StandInBody
-from coroboree.control.controller import Controller
-from coroboree.control.lif import lif_frame
-from coroboree.genome import decode_controller
-from coroboree.social import Delays, LIFFeedback, ProtocolParams, pair_measures, run_pair
+from coroboree.method.social import Delays, LIFFeedback, ProtocolParams, pair_measures, run_pair
+from coroboree.robot.bodies.standin import StandInBody
+from coroboree.robot.control.controller import Controller
+from coroboree.robot.control.lif import lif_frame
+from coroboree.robot.genome import decode_controller
 
 N = 400
 PARAMS = ProtocolParams(n_frames=N)

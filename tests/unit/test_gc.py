@@ -13,7 +13,7 @@ from pathlib import Path
 import pyarrow as pa
 import pytest
 
-from coroboree.housekeeping import (
+from coroboree.store.gc import (
     CHECKPOINTS,
     FOREIGN_AGE_S,
     QUARANTINE,
@@ -25,7 +25,7 @@ from coroboree.housekeeping import (
     pid_alive,
     plan_gc,
 )
-from coroboree.store import JobSpec, Store, StoreError
+from coroboree.store.store import JobSpec, Store, StoreError
 from tests.conftest import assert_one_line_error, coro, snapshot
 
 HOST = socket.gethostname()
@@ -35,7 +35,7 @@ SLOW_WRITER = r"""
 import sys
 import pyarrow as pa
 import pyarrow.parquet as pq
-from coroboree.store import JobSpec, Store
+from coroboree.store.store import JobSpec, Store
 
 real = pq.write_table
 

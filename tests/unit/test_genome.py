@@ -8,14 +8,14 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from coroboree.genome import (
+from coroboree.robot.genome import (
     GenotypeError,
     decode_body,
     decode_controller,
     decode_cpg,
     decode_filter,
 )
-from coroboree.morphology import HEX, QUAD
+from coroboree.robot.morphology import HEX, QUAD
 from tests.conftest import random_genotypes
 
 

@@ -8,7 +8,7 @@ import pytest
 from coroboree.config import RunnerConfig
 from coroboree.errors import CoroError
 from coroboree.pipeline.jobs import Job, run_jobs
-from coroboree.store import JobSpec, Store
+from coroboree.store.store import JobSpec, Store
 
 CALLS: list[int] = []
 SEQ = RunnerConfig(backend="sequential", workers=1)

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from coroboree import metrics
+from coroboree.method import metrics
 
 signals = st.integers(0, 2**31 - 1).map(lambda s: np.random.default_rng(s).standard_normal(800))
 

@@ -9,12 +9,12 @@ import mujoco
 import numpy as np
 import pytest
 
-from coroboree.bodies.mujoco_body import MujocoBody, warning_text
-from coroboree.bodies.registry import body_params
-from coroboree.control.controller import Controller
-from coroboree.genome import decode_controller
-from coroboree.sim.episode import SimulationError, run_episode, stage_at
-from coroboree.social import ProtocolParams, StageRun, run_pair
+from coroboree.method.social import ProtocolParams, StageRun, run_pair
+from coroboree.robot.bodies.mujoco_body import MujocoBody, warning_text
+from coroboree.robot.bodies.registry import body_params
+from coroboree.robot.control.controller import Controller
+from coroboree.robot.genome import decode_controller
+from coroboree.robot.sim.episode import SimulationError, run_episode, stage_at
 from tests.conftest import random_genotypes
 
 QACC = r"MuJoCo warning: Nan, Inf or huge value in QACC at DOF \d+"

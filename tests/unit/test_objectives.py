@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree.objectives import X0, Y0, evaluation_schedule, objectives
-from coroboree.sim.episode import Trajectory
+from coroboree.method.objectives import X0, Y0, evaluation_schedule, objectives
+from coroboree.robot.sim.episode import Trajectory
 
 
 def straight(

@@ -5,15 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree import metrics
-from coroboree.bodies.standin import StandInBody
-from coroboree.control.controller import Controller
-from coroboree.genome import decode_controller
+from coroboree.method import metrics
+from coroboree.method.social import ProtocolParams, learned_signal, run_pair
 from coroboree.pipeline import plan
 from coroboree.pipeline.freerun import FreeRun
 from coroboree.pipeline.pairs import teacher_signal
-from coroboree.robots import Robot
-from coroboree.social import ProtocolParams, learned_signal, run_pair
+from coroboree.robot.bodies.standin import StandInBody
+from coroboree.robot.control.controller import Controller
+from coroboree.robot.genome import decode_controller
+from coroboree.robot.robot import Robot
 from tests.conftest import random_genotypes
 
 

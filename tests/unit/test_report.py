@@ -11,12 +11,13 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from coroboree import analysis, schemas
+from coroboree.method import analysis
 from coroboree.pipeline.pairs import pair_trace_table
 from coroboree.report import figures
 from coroboree.report.build import build_report
 from coroboree.report.labels import fmt_stat
-from coroboree.store import JobSpec, Store
+from coroboree.store import schemas
+from coroboree.store.store import JobSpec, Store
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 ROBOTS = {"q1": "quad", "q2": "quad", "h1": "hex", "h2": "hex"}

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coroboree.selection import eq5_argmaxes, select_eq5, select_eq5_details
+from coroboree.method.selection import eq5_argmaxes, select_eq5, select_eq5_details
 
 
 def test_z_zero_weights_every_objective_alike() -> None:

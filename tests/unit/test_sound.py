@@ -9,12 +9,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from coroboree import api, audio, schemas
+from coroboree import api
 from coroboree.config import load_config
-from coroboree.control.params import FRAME_SECONDS
 from coroboree.errors import CoroError
+from coroboree.method import audio
 from coroboree.pipeline import sound
-from coroboree.store import Store
+from coroboree.robot.control.params import FRAME_SECONDS
+from coroboree.store import schemas
+from coroboree.store.store import Store
 from tests.conftest import REPO, assert_one_line_error, coro, random_genotypes, snapshot
 
 SHORT_CONFIG = "[protocol]\nseconds = 10.0\ngammas = [10.0]\n[runner]\nbackend = 'sequential'\n"
@@ -157,8 +159,8 @@ def test_sonified_events_are_heard_at_their_frames():
 
 
 def test_learn_from_a_wav_stores_a_sound_pair(tmp_path, robots):
+    from coroboree.method.social import ProtocolParams
     from coroboree.pipeline.pairs import compute_trace, pair_spec, trace_spec
-    from coroboree.social import ProtocolParams
 
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_CONFIG)

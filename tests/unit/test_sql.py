@@ -12,10 +12,10 @@ import pytest
 from coroboree.cli.main import app
 from typer.testing import CliRunner
 
-from coroboree import schemas
-from coroboree import sql as store_sql
 from coroboree.errors import CoroError
-from coroboree.store import Store, job_spec
+from coroboree.store import schemas
+from coroboree.store import sql as store_sql
+from coroboree.store.store import Store, job_spec
 from tests.conftest import snapshot
 
 PAIRS = [("quad_01", "hex_01"), ("quad_01", "hex_02"), ("hex_01", "quad_01")]

@@ -7,13 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
-from coroboree.bodies.mujoco_body import MujocoBody
-from coroboree.bodies.registry import body_params, params_dict
-from coroboree.bodies.sensor import StepSensor
-from coroboree.control.controller import Controller
 from coroboree.errors import ConfigError
-from coroboree.genome import decode_controller
-from coroboree.sim.episode import StepDetector, run_episode
+from coroboree.robot.bodies.mujoco_body import MujocoBody
+from coroboree.robot.bodies.registry import body_params, params_dict
+from coroboree.robot.bodies.sensor import StepSensor
+from coroboree.robot.control.controller import Controller
+from coroboree.robot.genome import decode_controller
+from coroboree.robot.sim.episode import StepDetector, run_episode
 from tests.conftest import random_genotypes
 
 FAR = 1.0  # m: a foot height well above any clearance

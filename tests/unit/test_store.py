@@ -7,7 +7,7 @@ import json
 import pyarrow as pa
 import pytest
 
-from coroboree.store import JobSpec, Store, StoreError, canonical_json
+from coroboree.store.store import JobSpec, Store, StoreError, canonical_json
 
 SCHEMA = pa.schema([pa.field("a", pa.int64(), nullable=False), pa.field("b", pa.float64())])
 

@@ -10,8 +10,8 @@ import sys
 import pyarrow as pa
 import pytest
 
-import coroboree.store as store_module
-from coroboree.store import STATE_COMPACT_LINES, JobSpec, Store, StoreError, file_signature
+import coroboree.store.store as store_module
+from coroboree.store.store import STATE_COMPACT_LINES, JobSpec, Store, StoreError, file_signature
 from tests.conftest import coro
 
 SPEC = JobSpec("demo", {"x": 1})
@@ -196,7 +196,7 @@ def test_a_stale_record_is_compacted(tmp_path, hashes):
 WRITER = r"""
 import sys
 import pyarrow as pa
-from coroboree.store import JobSpec, Store
+from coroboree.store.store import JobSpec, Store
 
 st = Store(sys.argv[1])
 for i in range(25):

@@ -1,0 +1,12 @@
+"""Locomotion and filter evolution with NSGA-III (METHOD §4–5).
+
+- ``problems``: the evaluation tasks and pymoo problems that hand them to an
+  injected runner;
+- ``operators``: the algorithm (NSGA-III, two-point crossover, uniform
+  integer mutation) and the termination;
+- ``driver``: :class:`~coroboree.method.evolution.driver.EvolutionRun`, ask/tell with a
+  checkpoint after every generation and a bit-identical resume.
+
+Objectives here are the study's, to be *maximised*; pymoo minimises, so the
+problems hand pymoo their negatives, and everything returned is maximised.
+"""

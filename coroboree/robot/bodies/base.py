@@ -1,0 +1,59 @@
+"""What every body offers the episode loop, and the observation vector's layout.
+
+A body takes joint targets in the controller's body order, advances one
+15 ms frame, and fills an observation vector:
+
+    [SIDE_TILT, FRONT_TILT]  rad, the tilt feedback given to the controller
+    HEIGHT                   torso height, m (the episode normalises it)
+    HEADING                  yaw of the forward vector, rad
+    POS_X, POS_Y             torso position in the world plane, m
+    READINGS: READINGS + m   each foot's touch reading (N; 1.0 / 0.0 for the stand-in)
+    READINGS + m: + 2m       each foot's lowest point above the floor, m
+
+Step events (swing-to-stance transitions) come from the readings through the
+body's :class:`~coroboree.robot.bodies.sensor.StepSensor` (``sim.episode.StepDetector``).
+"""
+
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+from coroboree.robot.bodies.sensor import StepSensor
+
+SIDE_TILT = 0
+FRONT_TILT = 1
+HEIGHT = 2
+HEADING = 3
+POS_X = 4
+POS_Y = 5
+READINGS = 6
+
+
+class Body(Protocol):
+    """The interface of the MuJoCo bodies and of the kinematic stand-in."""
+
+    morphology: str
+    n_limbs: int
+    obs_size: int
+    standing_height: float
+    sensor: StepSensor
+
+    def reset(self) -> None: ...
+
+    def set_targets(self, actions: np.ndarray) -> None: ...
+
+    def advance(self) -> None: ...
+
+    def read(self, obs: np.ndarray) -> None: ...
+
+    def unstable(self) -> bool: ...
+
+    def instability(self) -> str:
+        """Why ``unstable()`` holds, in one line (e.g. the MuJoCo warning)."""
+        ...
+
+    def warning_counts(self) -> dict[str, int]:
+        """The physics engine's warnings since ``reset``, name → count (only those raised)."""
+        ...
