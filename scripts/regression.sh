@@ -63,7 +63,7 @@ log chain chain "$WORK/small.toml" --store "$STORE" --robots "$SMALL"
 log society society "$WORK/small.toml" --store "$STORE" --robots "$SMALL"
 log listen listen examples/loop-100bpm.wav --config "$WORK/small.toml" --store "$STORE"
 log learn-wav learn --config "$WORK/small.toml" --store "$STORE" --teacher-wav examples/loop-100bpm.wav quad_01
-log pairs-wav pairs "$WORK/small.toml" --store "$STORE" --robots "$SMALL" --teachers-wav examples/loop-120bpm.wav
+log pairs-wav pairs "$WORK/small.toml" --store "$STORE" --robots "$SMALL" --teachers-wav examples
 log chain-wav chain "$WORK/small.toml" --store "$STORE" --robots "$SMALL" --seed-wav examples/loop-100bpm.wav --chains 2
 log learn learn --config "$WORK/small.toml" --store "$STORE" quad_05 hex_06
 log sonify sonify quad_01 --config "$WORK/small.toml" --store "$STORE" --out "$WORK/quad_01.wav"

@@ -89,7 +89,9 @@ def test_the_cycle_finder_finds_a_cycle():
 
 def test_no_import_cycles():
     graph = import_graph()
-    assert len(graph) > 40 and "coroboree.api" in graph["coroboree.cli.main"]
+    mods = modules()
+    assert len(graph) > 40
+    assert "coroboree.api" in imports(mods["coroboree.cli.main"], set(mods))
     assert find_cycle(graph) is None, " -> ".join(find_cycle(graph) or [])
 
 
