@@ -13,3 +13,10 @@ class LegacyDataError(CoroError):
 
 class ConfigError(CoroError):
     """A malformed experiment config: unknown key, wrong type or range."""
+
+
+def check_setting(cond: bool, key: str, message: str) -> None:
+    """Raise ``ConfigError("<key>: <message>")`` unless ``cond``: how every config section and
+    algorithm setting reports a bad value (``key`` is its dotted TOML path)."""
+    if not cond:
+        raise ConfigError(f"{key}: {message}")

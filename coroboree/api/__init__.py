@@ -1,14 +1,18 @@
 """What the CLI calls: typed functions of a config and a store; they return results, never print.
 
-One module per family (study, pairs, culture, sound, evolution, pipeline, robot, calibration);
+One module per family (study, pairs, culture, sound, evolution, pipeline, robot, bench,
+calibration, store, report);
 this package re-exports their public names, so ``from coroboree import api; api.run_pairs(...)``
 reads the same whatever module holds a function. Progress (bars, stage lines) goes to the
 :class:`~coroboree.pipeline.jobs.Progress` the caller hands in.
 """
 
 from coroboree.api.bench import (
+    BodyBench,
     EvolveBenchResult,
     GaitCheckResult,
+    GenerationBench,
+    PairsBench,
     bench_bodies,
     bench_evolve,
     bench_generations,
@@ -20,12 +24,14 @@ from coroboree.api.bench import (
 )
 from coroboree.api.calibration import (
     CalibrationResult,
+    calibration_target,
     check_calibration,
     run_calibrate,
 )
 from coroboree.api.culture import (
     run_chains,
     run_society,
+    society_summaries,
 )
 from coroboree.api.evolution import (
     evolved_robots,
@@ -47,12 +53,11 @@ from coroboree.api.pairs import (
 )
 from coroboree.api.pipeline import (
     RunResult,
-    collect_garbage,
-    explain,
     pipeline_dag,
     pipeline_status,
     run_pipeline,
 )
+from coroboree.api.report import build_report, report_inputs
 from coroboree.api.robot import SimResult, simulate
 from coroboree.api.sound import (
     SonifyResult,
@@ -63,6 +68,13 @@ from coroboree.api.sound import (
     listen_settings,
     run_sound_pairs,
     sonify,
+)
+from coroboree.api.store import (
+    collect_garbage,
+    existing_store,
+    explain,
+    sql_query,
+    sql_schema,
 )
 from coroboree.api.study import (
     SweepStats,

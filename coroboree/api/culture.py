@@ -1,4 +1,8 @@
-"""Transmission chains and robot societies (coro chain, coro society)."""
+"""Transmission chains and robot societies (``coro chain``, ``coro society``).
+
+The culture family's api room: it applies the command's overrides to the config, finds the
+robots that step and hands over to ``coroboree.pipeline.culture``, which runs the jobs.
+"""
 
 from __future__ import annotations
 
@@ -9,15 +13,18 @@ from typing import Any
 from coroboree.api.pairs import record_free
 from coroboree.api.sound import listen_settings
 from coroboree.config import ExperimentConfig
-from coroboree.errors import CoroError
+from coroboree.errors import ConfigError, CoroError
+from coroboree.method import culture
+from coroboree.pipeline import culture as culture_jobs
+from coroboree.pipeline.culture import ChainRun, SocietyRun
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.store.store import Store
+
+__all__ = ["ChainRun", "SocietyRun", "run_chains", "run_society"]
 
 
 def _configured(cfg: ExperimentConfig, section: str, **overrides: Any) -> ExperimentConfig:
     """``cfg`` with the given (non-None) overrides of its ``[chain]`` or ``[society]`` section."""
-    from coroboree.errors import ConfigError
-
     given = {k: v for k, v in overrides.items() if v is not None}
     part = dataclasses.replace(getattr(cfg, section), **given)
     try:
@@ -25,6 +32,21 @@ def _configured(cfg: ExperimentConfig, section: str, **overrides: Any) -> Experi
     except ConfigError as exc:
         raise CoroError(str(exc)) from None
     return dataclasses.replace(cfg, **{section: part})
+
+
+def _seed_sound(
+    cfg: ExperimentConfig, store: Store, seed_wav: Path
+) -> tuple[ExperimentConfig, str, str]:
+    """The config whose chains start from the sound ``seed_wav``, its sound job's key and its
+    teacher id (the sound's onsets, as ``coro listen`` hears them, stored as a job)."""
+    from coroboree.pipeline.sound import listen_file, store_heard
+
+    if cfg.chain.seed_teacher:
+        raise CoroError("give either a seed teacher or a seed sound, not both")
+    heard = listen_file(Path(seed_wav), listen_settings(cfg))
+    sound_key = store_heard(store, heard).key
+    cc = dataclasses.replace(cfg.chain, seed_teacher=heard.teacher_id)
+    return dataclasses.replace(cfg, chain=cc), sound_key, heard.teacher_id
 
 
 def run_chains(
@@ -37,30 +59,19 @@ def run_chains(
     progress: Progress = SILENT,
     source: str | None = None,
     seed_wav: Path | None = None,
-) -> Any:
+) -> ChainRun:
     """``coro chain``: the config's transmission chains (``[chain]``, overridden by the
     arguments), over the robots of its robot set that step; with ``seed_wav`` every chain
     starts from that sound (``coro listen``'s teacher signal) instead of a robot."""
-    from coroboree.method import culture
-    from coroboree.pipeline import culture as culture_jobs
-
     cfg = _configured(cfg, "chain", chains=chains, length=length, seed_teacher=seed_teacher)
     cc = cfg.chain
     free = record_free(cfg, store, source, progress)
-    kept = free.kept
-    teachers = [r.robot_id for r in kept]
-    learners = [r.robot_id for r in kept if not cc.morphology or r.morphology == cc.morphology]
+    teachers = [r.robot_id for r in free.kept]
+    learners = [r.robot_id for r in free.kept if not cc.morphology or r.morphology == cc.morphology]
     sound_key = None
     if seed_wav is not None:
-        from coroboree.pipeline.sound import listen_file, store_heard
-
-        if cc.seed_teacher:
-            raise CoroError("give either a seed teacher or a seed sound, not both")
-        heard = listen_file(Path(seed_wav), listen_settings(cfg))
-        sound_key = store_heard(store, heard).key
-        teachers = [heard.teacher_id]
-        cc = dataclasses.replace(cc, seed_teacher=heard.teacher_id)
-        cfg = dataclasses.replace(cfg, chain=cc)
+        cfg, sound_key, sound_id = _seed_sound(cfg, store, seed_wav)
+        cc, teachers = cfg.chain, [sound_id]
     elif cc.seed_teacher and cc.seed_teacher not in teachers:
         raise CoroError(
             f"the seed teacher {cc.seed_teacher!r} is not one of the robots that step: "
@@ -87,11 +98,9 @@ def run_society(
     resume: bool = False,
     progress: Progress = SILENT,
     source: str | None = None,
-) -> Any:
+) -> SocietyRun:
     """``coro society``: the config's robot society (``[society]``, overridden by the
     arguments): the first ``size`` robots of its robot set that step (0: all)."""
-    from coroboree.pipeline import culture as culture_jobs
-
     cfg = _configured(cfg, "society", size=size, rounds=rounds, topology=topology)
     free = record_free(cfg, store, source, progress)
     kept = free.kept
@@ -101,3 +110,14 @@ def run_society(
     if n < 2:
         raise CoroError("a society needs at least two robots that step")
     return culture_jobs.run_society(cfg, store, kept[:n], free.free, resume, progress)
+
+
+def society_summaries(store: Store, run: SocietyRun) -> list[dict[str, Any]]:
+    """Per round of ``run`` (round 0 first) its summary row: learned, adopted, period clusters,
+    mean pairwise d and the largest lineage (the ``summary`` table of its round job)."""
+    from coroboree.store import schemas
+
+    return [
+        store.read_table(store.record(schemas.SOCIETY_ROUND.name, key), "summary").to_pylist()[0]
+        for key in run.rounds
+    ]

@@ -4,60 +4,33 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-from coroboree.api.study import import_legacy
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
-from coroboree.pipeline import plan
+from coroboree.pipeline import plan, robotsets
 from coroboree.pipeline.freerun import FreeRuns, compute_free, free_runs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
 from coroboree.robot.robot import Robot
-from coroboree.store import schemas
-from coroboree.store.store import Store
+from coroboree.store.store import JobSpec, Store
 
 
 def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) -> list[Robot]:
     """The robots a config's sweep uses: 'legacy' (the study's 36), 'study' (its 31: the 36
     less its own foot-draggers, by its published mean inputs), 'evolved', or robot ids a,b,c."""
-    from coroboree.pipeline.legacy_import import study_robot_ids
-    from coroboree.robot.robot import find_robot, robots_in_store
+    return robotsets.robot_set(cfg, store, source)
 
-    legacy_kind = (schemas.LEGACY_ROBOTS.name,)
-    source = source or cfg.robots.source
-    if source in ("legacy", "study"):
-        robots = robots_in_store(store, legacy_kind)
-        if not robots:
-            import_legacy(Path(cfg.robots.legacy_path), store)
-            robots = robots_in_store(store, legacy_kind)
-        if source == "study":
-            kept = set(study_robot_ids(store) or ())
-            if not kept:
-                raise CoroError(
-                    f"the study's published pair table is not in the store {store.root} "
-                    "(run 'coro import-legacy')"
-                )
-            robots = [r for r in robots if r.robot_id in kept]
-        return robots
-    if source == "evolved":
-        robots = robots_in_store(store, (schemas.EVOLVED_ROBOTS.name,))
-        if not robots:
-            raise CoroError(
-                f"no evolved robots in the store {store.root} (run 'coro evolve', 'coro select' and 'coro filter-evolve')"
-            )
-        return robots
-    ids = [s.strip() for s in source.split(",") if s.strip()]
-    if len(ids) < 2:
-        raise CoroError(
-            f"--robots needs 'legacy', 'study', 'evolved' or at least two robot ids, got {source!r}"
-        )
-    if len(set(ids)) != len(ids):
-        raise CoroError(f"--robots lists a robot twice: {source!r}")
-    legacy = Path(cfg.robots.legacy_path)
-    if not robots_in_store(store, legacy_kind) and legacy.is_dir():
-        import_legacy(legacy, store)  # the study's robots are a pure import: make them available
-    return [find_robot(store, i) for i in ids]
+
+def _report_dict(rep: RunReport) -> dict[str, Any]:
+    """A run report as JSON: counts, and the failures as {label, key, error}."""
+    failures = [{"label": a, "key": k, "error": e} for a, k, e in rep.failed + rep.skipped_failed]
+    return {
+        "desc": rep.desc,
+        "total": rep.total,
+        "already_done": rep.already_done,
+        "ran": rep.ran,
+        "failed": failures,
+    }
 
 
 @dataclass(frozen=True)
@@ -72,6 +45,15 @@ class FreeRunsResult:
     @property
     def kept(self) -> list[Robot]:
         return plan.kept_pair_robots(self.teachers, self.free)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "robots": [r.robot_id for r in self.free.robots],
+            "kept": [r.robot_id for r in self.kept],
+            "keys": dict(self.free.keys),
+            "teacher_keys": dict(self.teachers.keys),
+            "report": _report_dict(self.report),
+        }
 
 
 def record_free(
@@ -104,6 +86,14 @@ class SweepResult:
     sweep_key: str | None
     traces: RunReport | None = None
 
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "gamma": self.gamma,
+            "sweep_key": self.sweep_key,
+            "report": _report_dict(self.report),
+            "traces": None if self.traces is None else _report_dict(self.traces),
+        }
+
 
 @dataclass(frozen=True)
 class PairsResult:
@@ -115,6 +105,13 @@ class PairsResult:
     @property
     def ok(self) -> bool:
         return self.free.report.ok and all(s.report.ok for s in self.sweeps)
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "ok": self.ok,
+            "free": self.free.to_dict(),
+            "sweeps": [s.to_dict() for s in self.sweeps],
+        }
 
 
 def check_gammas(gammas: tuple[float, ...]) -> None:
@@ -132,7 +129,7 @@ def run_pairs(
     progress: Progress = SILENT,
 ) -> PairsResult:
     """The all-pairs sweep for each Γ; skips done pairs, retries failed ones only with ``resume``."""
-    from coroboree.pipeline.pairs import compute_pair, compute_sweep, telling_trace_jobs
+    from coroboree.pipeline.sweeps import run_pair_sweep
 
     gammas = tuple(gammas or cfg.protocol.gammas)
     check_gammas(gammas)
@@ -142,41 +139,34 @@ def run_pairs(
             f"fewer than two robots step (mean input > 0.5): {len(free.kept)} of {len(free.free.robots)}"
         )
     keep = plan.teacher_keep(cfg, store, free.teachers)
+    info = {"config": cfg.name, "robots": source or cfg.robots.source}
     out = []
     for gamma in gammas:
         planned = plan.pair_specs(cfg, free.teachers, gamma, free.free, keep)
-        jobs = [Job(p.spec, compute_pair, p.label) for p in planned]
-        desc = f"pairs Γ={gamma:g}"
-        rep = run_jobs(store, jobs, cfg.runner, desc, retry_failed=resume, progress=progress)
-        sweep_key = None
-        traces = None
-        if rep.ok:
-            spec = plan.sweep_for(cfg, gamma, planned)
-            info = {"config": cfg.name, "robots": source or cfg.robots.source}
-            job = Job(spec, compute_sweep, f"sweep Γ={gamma:g}", info)
-            run_jobs(store, [job], cfg.runner, "sweep")
-            sweep_rec = store.record(spec.kind, spec.key)
-            if sweep_rec is not None:
-                sweep_key = spec.key
-                jobs = telling_trace_jobs(store, sweep_rec)
-                traces = run_jobs(store, jobs, cfg.runner, f"traces Γ={gamma:g}", progress=progress)
-        out.append(SweepResult(gamma, rep, sweep_key, traces))
+        run = run_pair_sweep(cfg, store, gamma, planned, info, resume, progress)
+        key = None if run.record is None else run.record.key
+        out.append(SweepResult(gamma, run.report, key, run.traces))
     return PairsResult(free, tuple(out))
 
 
 @dataclass(frozen=True)
 class LearnResult:
+    """One pair run by ``coro learn``: its row (``schemas.PAIRS`` columns), its time series and
+    its pair-job key."""
+
     row: dict[str, Any]
     traces: dict[str, Any]
     pair_key: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The row and the key (the time series are left out: arrays of every frame)."""
+        return {"pair_key": self.pair_key, "row": dict(self.row)}
 
 
 def learn_pair(
     cfg: ExperimentConfig, store: Store, teacher: str, learner: str, gamma: float
 ) -> LearnResult:
     """One pair in this process; its row and traces are stored (pair and pair-trace jobs)."""
-    from coroboree.pipeline.pairs import pair_spec
-
     check_gammas((gamma,))
     if teacher == learner:
         raise CoroError(f"the teacher and the learner are the same robot ({teacher})")
@@ -189,32 +179,16 @@ def learn_pair(
         raise CoroError("the free runs of the pair are not in the store")
     keys = (res.teachers.keys[t_robot.robot_id], res.free.keys[l_robot.robot_id])
     keep = plan.teacher_keep(cfg, store, res.teachers)
-    t_id, l_id = t_robot.robot_id, l_robot.robot_id
-    spec = pair_spec(
-        t_id,
-        keys[0],
-        l_id,
-        keys[1],
-        plan.protocol_for(cfg, gamma),
-        cfg.protocol.d_window,
-        stage_seed=plan.stage_seed(cfg, t_robot, l_robot, keys),
-        teacher_signal=None
-        if keep is None
-        else {"rule": "thinned", "keep": keep[t_robot.morphology]},
-    )
-    return _learn_here(store, spec, f"{t_id}->{l_id}")
+    job = plan.pair_job(cfg, t_robot, l_robot, keys, plan.protocol_for(cfg, gamma), keep)
+    return learn_here(store, job.spec, job.label)
 
 
-def _learn_here(store: Store, spec: Any, label: str) -> LearnResult:
-    """Run one pair job in this process; store its row and its trace unless they are done."""
-    from coroboree.pipeline.pairs import pair_trace_table, simulate_pair, trace_spec
+def learn_here(store: Store, spec: JobSpec, label: str) -> LearnResult:
+    """Run one pair job and its trace job in this process, through the job runner."""
+    from coroboree.pipeline.pairs import run_pair_here
 
-    row, traces = simulate_pair(spec, store)
-    if store.status(spec) != "done":
-        store.write_job(
-            spec, {"pair": schemas.table_from_rows([row], schemas.PAIRS)}, info={"label": label}
-        )
-    tspec = trace_spec(spec.key)
-    if store.status(tspec) != "done":
-        store.write_job(tspec, {"trace": pair_trace_table(traces)})
-    return LearnResult(row, traces, spec.key)
+    run = run_pair_here(store, spec, label)
+    return LearnResult(run.row, run.traces, run.key)
+
+
+_learn_here = learn_here  # the name api/sound.py used

@@ -1,4 +1,4 @@
-"""The whole pipeline: its status, its graph, garbage collection, a job's story, coro run."""
+"""The whole pipeline: its status, its graph, coro run."""
 
 from __future__ import annotations
 
@@ -6,14 +6,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from coroboree.api.evolution import run_evolve, run_filter_evolve, run_select
 from coroboree.api.pairs import PairsResult, run_pairs
 from coroboree.api.study import SweepStats, analyze, import_legacy
 from coroboree.config import ExperimentConfig
-from coroboree.errors import CoroError
-from coroboree.pipeline import plan
-from coroboree.pipeline.jobs import SILENT, Progress
-from coroboree.store.gc import GcPlan, apply_gc, plan_gc
+from coroboree.pipeline import evolution_run, plan
+from coroboree.pipeline.jobs import SILENT, Progress, RunReport
 from coroboree.store.store import Store
 
 
@@ -65,34 +62,30 @@ def pipeline_dag(cfg: ExperimentConfig, store: Store) -> list[dict[str, Any]]:
     return rows
 
 
-def collect_garbage(
-    store: Store, cfgs: list[ExperimentConfig], include_quarantine: bool, delete: bool
-) -> tuple[GcPlan, int | None]:
-    """``coro gc``: what the store no longer needs (see ``housekeeping``), keeping whatever the
-    configs' jobs own; freed only with ``delete``. Returns the plan and the bytes freed."""
-    if not store.root.is_dir():
-        raise CoroError(f"the store {store.root} does not exist")
-    keep = frozenset(s.key for cfg in cfgs for st in plan.stages(cfg, store) for s in st.specs)
-    found = plan_gc(store, include_quarantine, keep)
-    return found, apply_gc(found) if delete else None
-
-
-def explain(store: Store, key: str) -> list[dict[str, Any]]:
-    """Everything the store knows about jobs whose key starts with ``key``."""
-    if len(key) < 4:
-        raise CoroError("give at least 4 characters of the key")
-    out = store.explain(key)
-    if not out:
-        raise CoroError(f"no job with a key starting {key!r} in the store {store.root}")
-    return out
-
-
 @dataclass(frozen=True)
 class RunResult:
+    """What ``coro run`` did: one line per stage (already handed to the progress's ``note``),
+    the pairs (free runs, sweeps), the report's path and the sweeps' statistics."""
+
     stages: tuple[str, ...]
     pairs: PairsResult
     report: Path
     stats: list[SweepStats]
+
+    def reports(self) -> tuple[tuple[str, RunReport], ...]:
+        """Every run of parallel jobs whose failures the command reports, in order, each with
+        what its jobs are: ("free run", …), then per Γ ("pair", …) and ("trace", …)."""
+        out = [("free run", self.pairs.free.report)]
+        for s in self.pairs.sweeps:
+            out.append(("pair", s.report))
+            if s.traces is not None:
+                out.append(("trace", s.traces))
+        return tuple(out)
+
+    @property
+    def ok(self) -> bool:
+        """No job of :meth:`reports` failed (the command's exit code 0)."""
+        return all(rep.ok for _, rep in self.reports())
 
 
 def run_pipeline(
@@ -103,9 +96,9 @@ def run_pipeline(
     progress: Progress = SILENT,
 ) -> RunResult:
     """evolve → select → filter-evolve → record-free → pairs → analyze → report, skipping done jobs."""
-    from coroboree.report.build import build_report
+    from coroboree.api.report import build_report
 
-    lines = []
+    lines: list[str] = []
 
     def say(line: str) -> None:
         lines.append(line)
@@ -116,14 +109,7 @@ def run_pipeline(
         imp = import_legacy(legacy, store)
         say(f"import-legacy: {len(imp.written)} written, {len(imp.skipped)} already done")
     if cfg.robots.source == "evolved":
-        for r in run_evolve(cfg, store, resume, progress):
-            say(f"{r.desc}: {r.ran} run, {r.already_done} already done")
-        res, _ = run_select(cfg, store)
-        say(f"select: {res.ran} run, {res.already_done} already done")
-        res, p = run_filter_evolve(cfg, store, resume, progress)
-        say(
-            f"filter-evolve: {res.ran} run, {res.already_done} already done; {len(p.filters)} robots"
-        )
+        lines += evolution_run.run_evolution_stages(cfg, store, resume, progress)
     pairs = run_pairs(cfg, store, resume=resume, progress=progress)
     for s in pairs.sweeps:
         rep = s.report

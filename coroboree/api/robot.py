@@ -18,6 +18,13 @@ class SimResult:
     summary: Any
     body: Any
 
+    def to_dict(self) -> dict[str, Any]:
+        """The robot, its free-run summary and its body parameters (not the trajectory)."""
+        import dataclasses
+
+        body = dataclasses.asdict(self.body) if dataclasses.is_dataclass(self.body) else self.body
+        return {"robot": self.robot.robot_id, "summary": self.summary.as_dict(), "body": body}
+
 
 def simulate(
     cfg: ExperimentConfig,
@@ -30,8 +37,9 @@ def simulate(
 ) -> SimResult:
     """Run one robot freely (no filter input) for ``seconds`` on the config's body."""
     from coroboree.method.gaits import summarise
+    from coroboree.pipeline.robotsets import find_robot
     from coroboree.robot.control.params import seconds_to_frames
-    from coroboree.robot.robot import assemble, find_robot
+    from coroboree.robot.robot import assemble
     from coroboree.robot.sim.episode import run_episode
 
     if seconds <= 0:

@@ -6,11 +6,19 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from coroboree.api.pairs import FreeRunsResult, LearnResult, _learn_here, check_gammas, record_free
-from coroboree.api.study import import_legacy
+import pandas as pd
+
+from coroboree.api.pairs import (
+    FreeRunsResult,
+    LearnResult,
+    _report_dict,
+    check_gammas,
+    learn_here,
+    record_free,
+)
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
-from coroboree.pipeline import plan
+from coroboree.pipeline import plan, robotsets
 from coroboree.pipeline.freerun import compute_free
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
 from coroboree.robot.robot import Robot
@@ -41,24 +49,8 @@ def listen(
 
 
 def _robot(cfg: ExperimentConfig, store: Store, ref: str) -> Robot:
-    """A robot by id or genotype file; an id of the study's (quad_00 … hex_17) not in the store
-    imports the study's robots first, when the config's study data folder exists (as
-    ``robot_set`` does)."""
-    import re
-
-    from coroboree.robot.robot import find_robot, robots_in_store
-
-    try:
-        return find_robot(store, ref)
-    except CoroError:
-        legacy = Path(cfg.robots.legacy_path)
-        study_id = re.fullmatch(r"(quad|hex)_\d\d", ref) is not None
-        if not study_id or robots_in_store(store, (schemas.LEGACY_ROBOTS.name,)):
-            raise
-        if not legacy.is_dir():
-            raise
-    import_legacy(legacy, store)
-    return find_robot(store, ref)
+    """A robot by id or genotype file (the study's robots imported when needed)."""
+    return robotsets.robot_or_import(cfg, store, ref)
 
 
 def _free_record(cfg: ExperimentConfig, store: Store, robot: Robot) -> JobRecord:
@@ -99,17 +91,26 @@ def learn_from_sound(
         plan.protocol_for(cfg, gamma),
         cfg.protocol.d_window,
     )
-    return _learn_here(store, spec, f"{heard.teacher_id}->{robot.robot_id}")
+    return learn_here(store, spec, f"{heard.teacher_id}->{robot.robot_id}")
 
 
 @dataclass(frozen=True)
 class SoundSweepResult:
-    """One Γ of ``coro pairs --teachers-wav``: the pair jobs' report and the sound-sweep key
-    (None while a pair is missing)."""
+    """One Γ of ``coro pairs --teachers-wav``: the pair jobs' report, the sound-sweep key
+    (None while a pair is missing) and per sound its outcomes (``pipeline.sound.sound_outcomes``;
+    None without a sweep)."""
 
     gamma: float
     report: RunReport
     sweep_key: str | None
+    outcomes: pd.DataFrame | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "gamma": self.gamma,
+            "sweep_key": self.sweep_key,
+            "report": _report_dict(self.report),
+        }
 
 
 @dataclass(frozen=True)
@@ -126,6 +127,15 @@ class SoundPairsResult:
     def ok(self) -> bool:
         return self.free.report.ok and all(s.report.ok for s in self.sweeps)
 
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "ok": self.ok,
+            "sounds": [h.teacher_id for h in self.sounds],
+            "learners": [r.robot_id for r in self.learners],
+            "free": self.free.to_dict(),
+            "sweeps": [s.to_dict() for s in self.sweeps],
+        }
+
 
 def run_sound_pairs(
     cfg: ExperimentConfig,
@@ -141,7 +151,6 @@ def run_sound_pairs(
     every WAV in ``folder``, one pair job each, then one sound sweep per Γ. Every file is read
     and listened to before anything is stored."""
     from coroboree.pipeline import sound
-    from coroboree.pipeline.pairs import compute_pair
 
     gammas = tuple(gammas or cfg.protocol.gammas)
     check_gammas(gammas)
@@ -153,41 +162,17 @@ def run_sound_pairs(
         raise CoroError("no learner's free run is done (see 'coro status')")
     for h in heard:
         sound.store_heard(store, h)
-    sounds = {h.teacher_id: h.spec.key for h in heard}
+    info = {"config": cfg.name, "robots": source or cfg.robots.source}
     out = []
     for gamma in gammas:
-        protocol = plan.protocol_for(cfg, gamma)
-        jobs = [
-            Job(
-                sound.sound_pair_spec(
-                    h.teacher_id,
-                    h.spec.key,
-                    r.robot_id,
-                    free.free.keys[r.robot_id],
-                    protocol,
-                    cfg.protocol.d_window,
-                ),
-                compute_pair,
-                f"{h.teacher_id}->{r.robot_id}",
-            )
-            for h in heard
-            for r in learners
-        ]
-        desc = f"sound pairs Γ={gamma:g}"
-        rep = run_jobs(store, jobs, cfg.runner, desc, retry_failed=resume, progress=progress)
-        sweep_key = None
-        if rep.ok:
-            common = {
-                "protocol": jobs[0].spec.params["protocol"],
-                "d_window": cfg.protocol.d_window,
-            }
-            spec = sound.sound_sweep_spec(gamma, [j.spec.key for j in jobs], sounds, common)
-            info = {"config": cfg.name, "robots": source or cfg.robots.source}
-            job = Job(spec, sound.compute_sound_sweep, f"sound sweep Γ={gamma:g}", info)
-            run_jobs(store, [job], cfg.runner, "sound sweep")
-            if store.record(spec.kind, spec.key) is not None:
-                sweep_key = spec.key
-        out.append(SoundSweepResult(gamma, rep, sweep_key))
+        run = sound.run_sound_sweep(
+            cfg, store, heard, learners, free.free.keys, gamma, info, resume, progress
+        )
+        if run.record is None:
+            out.append(SoundSweepResult(gamma, run.report, None))
+            continue
+        outcomes = sound.sound_outcomes(*sound.load_sound_sweep(store, run.record))
+        out.append(SoundSweepResult(gamma, run.report, run.record.key, outcomes))
     return SoundPairsResult(tuple(heard), free, tuple(learners), tuple(out))
 
 
@@ -206,13 +191,16 @@ class SonifyResult:
     left_events: int
     right_events: int
 
+    def to_dict(self) -> dict[str, Any]:
+        return {**self.__dict__, "path": str(self.path)}
+
 
 def _pair_record(store: Store, ref: str) -> JobRecord | None:
     """The done pair job whose key starts with ``ref`` (at least 6 hex digits), else None."""
     if len(ref) < 6 or any(c not in "0123456789abcdef" for c in ref.lower()):
         return None
-    found = [p for p in store.find_key(ref.lower()) if p.parent.parent.name == schemas.PAIR.name]
-    recs = [r for r in (store.record(schemas.PAIR.name, p.name) for p in found) if r is not None]
+    keys = [e["key"] for e in store.explain(ref.lower()) if e.get("kind") == schemas.PAIR.name]
+    recs = [r for r in (store.record(schemas.PAIR.name, k) for k in dict.fromkeys(keys)) if r]
     if len(recs) > 1:
         raise CoroError(f"{len(recs)} pair jobs have keys starting {ref!r}: give more of the key")
     return recs[0] if recs else None

@@ -9,10 +9,9 @@ from typing import Any
 import pandas as pd
 
 from coroboree.errors import CoroError
-from coroboree.method import analysis
+from coroboree.pipeline import sweeps
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.pipeline.legacy_import import ImportResult
-from coroboree.store import schemas
 from coroboree.store.store import JobRecord, Store
 
 
@@ -28,11 +27,7 @@ def import_legacy(path: Path, store: Store) -> ImportResult:
 
 def pair_sweeps(store: Store) -> list[tuple[JobRecord, pd.DataFrame]]:
     """Every pair sweep table in the store (the study's and ours), with its job record."""
-    out = []
-    for kind in schemas.SWEEP_KINDS:
-        for rec in store.iter_records(kind.name):
-            out.append((rec, store.read_table(rec, "pairs").to_pandas()))
-    return out
+    return sweeps.read_sweeps(store, skip_unreadable=False)[0]
 
 
 @dataclass(frozen=True)
@@ -47,38 +42,27 @@ class SweepStats:
     robots: str = ""
     study_robots: bool = False
 
+    def to_dict(self) -> dict[str, Any]:
+        """What ``coro analyze --json`` prints per sweep: its statistics."""
+        return self.stats
+
 
 def analyze(store: Store, progress: Progress = SILENT) -> list[SweepStats]:
     """METHOD §7's statistics for every pair sweep in the store, ordered by kind, config and Γ.
 
     Read from each sweep's analysis job; a sweep without one gets it (run once, stored).
     """
-    from coroboree.pipeline import analysis as analysis_jobs
-    from coroboree.report.replication import over_study_robots, robot_set_label
-
-    sweeps = pair_sweeps(store)
-    if not sweeps:
+    found, _ = sweeps.store_sweeps(store, skip_unreadable=False, progress=progress)
+    if not found:
         raise CoroError(
             f"no pair sweeps in the store {store.root} (run 'coro import-legacy' or 'coro pairs')"
         )
-    analysis_jobs.run_analyses(store, [rec for rec, _ in sweeps], progress)
-    legacy = [df for rec, df in sweeps if rec.kind == schemas.LEGACY_PAIRS.name]
-    study_ids = analysis.kept_robots(legacy[0]) if legacy else None
     results = []
-    for rec, df in sweeps:
-        stats = analysis_jobs.statistics(store, rec)
-        if stats is None:
-            why = analysis_jobs.failure(store, rec) or "its analysis job is not readable"
-            raise CoroError(f"the analysis of {rec.kind} {rec.key[:12]} failed: {why}")
-        is_legacy = rec.kind == schemas.LEGACY_PAIRS.name
+    for sw in found:
+        if sw.stats is None:
+            why = sw.stats_error or "its analysis job is not readable"
+            raise CoroError(f"the analysis of {sw.rec.kind} {sw.rec.key[:12]} failed: {why}")
         results.append(
-            SweepStats(
-                rec.kind,
-                rec.key,
-                stats,
-                str(rec.done.get("info", {}).get("config", "")),
-                robot_set_label(df, study_ids),
-                is_legacy or over_study_robots(df, study_ids),
-            )
+            SweepStats(sw.rec.kind, sw.rec.key, sw.stats, sw.config, sw.robots, sw.study_robots)
         )
     return sorted(results, key=lambda r: (r.kind, r.config, r.stats["gamma"], r.key))

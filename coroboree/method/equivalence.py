@@ -48,6 +48,11 @@ PAIR_COUNTS: dict[str, str] = {
 }
 
 
+def _finite(v: Any) -> Any:
+    """``v``, or None for a non-finite float (JSON has no NaN or infinity)."""
+    return None if isinstance(v, float) and not math.isfinite(v) else v
+
+
 def measure(summary: Mapping[str, Any], name: str) -> float:
     """One measure of a free-run summary row; steps per foot is the mean over the feet."""
     if name == "steps_per_foot":
@@ -116,6 +121,19 @@ class MeasureCheck:
             return False
         return abs(self.median_change) <= abs(null.median_change) and self.spearman >= null.spearman
 
+    def to_dict(self) -> dict[str, Any]:
+        """The check as JSON data (non-finite numbers as None)."""
+        return {
+            "measure": self.name,
+            "morphology": self.morphology,
+            "robots": self.n,
+            "spearman": _finite(self.spearman),
+            "median_reference": _finite(self.median_reference),
+            "median_candidate": _finite(self.median_candidate),
+            "median_change": _finite(self.median_change),
+            "passed": self.passed,
+        }
+
 
 @dataclass(frozen=True)
 class CountCheck:
@@ -136,6 +154,15 @@ class CountCheck:
         return not null.passed and abs(self.candidate - self.reference) <= abs(
             null.candidate - null.reference
         )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The check as JSON data (``count``: the sweep statistic's name)."""
+        return {
+            "count": self.name,
+            "reference": self.reference,
+            "candidate": self.candidate,
+            "passed": self.passed,
+        }
 
 
 def compare_measure(
@@ -197,6 +224,18 @@ class Equivalence:
             and not self.new_falls
             and not self.new_failures
         )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The check as JSON data (``coro bench gaits --json``'s candidate and null)."""
+        return {
+            "equivalent": self.passed,
+            "measures": [m.to_dict() for m in self.measures],
+            "falls_reference": list(self.falls_reference),
+            "falls_candidate": list(self.falls_candidate),
+            "failed_reference": list(self.failed_reference),
+            "failed_candidate": list(self.failed_candidate),
+            "pairs": [k.to_dict() for k in self.counts],
+        }
 
 
 def compare(robots: Mapping[str, str], reference: Runs, candidate: Runs) -> Equivalence:

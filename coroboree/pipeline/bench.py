@@ -1,7 +1,11 @@
-"""Benchmarks measured within one process: ratios against a baseline in the same run."""
+"""Benchmarks measured within one process (coro bench bodies, pairs): ratios against a
+baseline in the same run; and the candidate bodies of ``--physics``. The evolution's
+throughput (coro bench evolve, generation) is in :mod:`coroboree.pipeline.bench_evolution`."""
 
 from __future__ import annotations
 
+import dataclasses
+import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -10,6 +14,10 @@ from typing import Any
 
 import numpy as np
 
+from coroboree.config import ExperimentConfig, RunnerConfig
+from coroboree.errors import ConfigError, CoroError
+from coroboree.pipeline import plan
+from coroboree.pipeline.freerun import FreeRuns
 from coroboree.robot.robot import Robot, assemble
 from coroboree.robot.sim.compiled import replay_physics
 from coroboree.robot.sim.episode import run_episode
@@ -50,6 +58,11 @@ class BodyBench:
     def ratio(self) -> float:
         """Closed loop / physics alone (1.0: the controller costs nothing)."""
         return self.closed_loop_fps / self.physics_fps
+
+    def to_dict(self) -> dict[str, Any]:
+        """``coro bench --json``'s entry: every field (the profile as stage → share), then
+        the ratio."""
+        return {**vars(self), "ratio": self.ratio, "profile": dict(self.profile)}
 
 
 def interleaved(fns: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
@@ -166,6 +179,14 @@ class PairsBench:
         """Wall time of ``sweep_pairs`` pairs on ``workers`` cores at this rate."""
         return self.sweep_pairs * (self.seconds / self.pairs) / self.workers
 
+    def to_dict(self) -> dict[str, Any]:
+        """``coro bench pairs --json``: every field, then the rate and the projection."""
+        return {
+            **vars(self),
+            "frames_per_second": self.frames_per_second,
+            "projected_sweep_seconds": self.projected_sweep_seconds,
+        }
+
 
 def bench_pairs(store: Store, specs: list[JobSpec], n_frames: int, workers: int) -> PairsBench:
     """Time the pair jobs ``specs`` (three simulated stages each) in this process.
@@ -183,189 +204,104 @@ def bench_pairs(store: Store, specs: list[JobSpec], n_frames: int, workers: int)
     return PairsBench(len(specs), len(specs) * 3 * n_frames, wall, 930, workers)
 
 
-# --- evolution throughput (coro bench evolve) ----------------------------------------------------
-
-SELECTED_PER_RUN = 4  # Eq. 5 selects 3 or 4 controllers per run: the projection takes 4
-
-
-def evolution_frames(evo: Any, filt: Any, morphologies: int = 2) -> dict[str, int]:
-    """Episode frames of a config's whole evolution, per part (all morphologies together).
-
-    locomotion: runs × population × generations individuals × evaluations × 3 stages;
-    reevaluate: each run's final population × final_evaluations × 3 stages; filters: per run
-    ``SELECTED_PER_RUN`` robots × population × generations × (one episode per ratio + the
-    silent one). Frames are 15 ms.
-    """
+def bench_bodies(
+    cfg: ExperimentConfig,
+    store: Store,
+    robots: str,
+    seconds: float,
+    physics: dict[str, dict[str, Any]] | None = None,
+) -> list[BodyBench]:
+    """``coro bench bodies``: physics alone vs the closed loop, per robot (``robots``: ids,
+    comma-separated; default quad_01 and hex_03 of the store, else seeded random robots) over
+    ``seconds`` s; with ``physics`` overrides also on the candidate bodies, timed in turn."""
+    from coroboree.pipeline.robotsets import find_robot, robots_in_store
     from coroboree.robot.control.params import seconds_to_frames
 
-    stage = seconds_to_frames(evo.stage_seconds)
-    runs = evo.runs * morphologies
-    return {
-        "locomotion": runs * evo.population * evo.generations * evo.evaluations * 3 * stage,
-        "reevaluate": runs * evo.population * evo.final_evaluations * 3 * stage,
-        "filters": runs
-        * SELECTED_PER_RUN
-        * filt.population
-        * filt.generations
-        * (len(filt.ratios) + 1)
-        * seconds_to_frames(filt.seconds),
-    }
-
-
-@dataclass(frozen=True)
-class EvolveBench:
-    """Locomotion evaluations of one morphology at a config's settings: individuals per second
-    on one worker (this process) and on all workers, and episode frames per second."""
-
-    morphology: str
-    individuals: int
-    frames_per_individual: int
-    one_worker_s: float
-    all_workers_s: float
-    workers: int
-    failed: int  # individuals scored worst (an unstable episode): cheaper than the others
-    physics: str = "reference"
-
-    @property
-    def rate_one(self) -> float:
-        return self.individuals / self.one_worker_s
-
-    @property
-    def rate_all(self) -> float:
-        return self.individuals / self.all_workers_s
-
-    @property
-    def efficiency(self) -> float:
-        """Parallel efficiency of the local workers: rate_all / (workers × rate_one)."""
-        return self.rate_all / (self.workers * self.rate_one)
-
-    @property
-    def frames_per_s_one(self) -> float:
-        return self.rate_one * self.frames_per_individual
-
-
-def bench_evolve(
-    morphology: str,
-    evo: Any,
-    individuals: int,
-    runner: Any,
-    seed: int = 11,
-    body: Any = None,
-    candidate: Any = None,
-) -> list[EvolveBench]:
-    """Time ``individuals`` random genotypes' locomotion evaluations (the config's evaluations and
-    stage length) on ``body``, first in this process, then mapped over the config's workers.
-    With ``candidate`` body parameters the same genotypes on them too: in this process each
-    genotype on both bodies in turn, then each body over the workers (reference first)."""
-    from coroboree.method.evolution.problems import LocomotionTask, evaluate_locomotion
-    from coroboree.pipeline.jobs import ordered_runner
-    from coroboree.robot.control.params import seconds_to_frames
-    from coroboree.robot.morphology import get_morphology
-
-    layout = get_morphology(morphology)
-    rng = np.random.default_rng(seed)
-    stage = seconds_to_frames(evo.stage_seconds)
-    genotypes = [
-        (
-            tuple(int(g) for g in rng.integers(1, 11, layout.genotype_length)),
-            tuple(int(s) for s in rng.integers(0, 2**31 - 1, evo.evaluations)),
-        )
-        for _ in range(individuals)
-    ]
-    bodies = [body] + ([candidate] if candidate is not None else [])
-    tasks = [
-        [
-            LocomotionTask(morphology, g, s, stage, evo.ramp_frames, b, evo.lateral)
-            for g, s in genotypes
+    if robots:
+        chosen = [find_robot(store, r.strip()) for r in robots.split(",")]
+    else:
+        have = {r.robot_id: r for r in robots_in_store(store)}
+        chosen = [
+            have.get("quad_01") or demo_robot("quad"),
+            have.get("hex_03") or demo_robot("hex"),
         ]
-        for b in bodies
-    ]
-    for ts in tasks:
-        evaluate_locomotion(ts[0])  # compile and build the model once here
-    one = [0.0] * len(bodies)
-    scores: list[list[np.ndarray]] = [[] for _ in bodies]
-    for i in range(individuals):
-        for k, ts in enumerate(tasks):
-            t = time.perf_counter()
-            scores[k].append(evaluate_locomotion(ts[i]))
-            one[k] += time.perf_counter() - t
-    every = []
-    with ordered_runner(runner) as run:
-        run(evaluate_locomotion, tasks[0][: max(1, runner.workers)])  # start and warm the workers
-        for ts in tasks:
-            t = time.perf_counter()
-            run(evaluate_locomotion, ts)
-            every.append(time.perf_counter() - t)
+    frames = seconds_to_frames(seconds)
+    cand = candidate_config(cfg, physics)
     return [
-        EvolveBench(
-            morphology,
-            individuals,
-            evo.evaluations * 3 * stage,
-            one[k],
-            every[k],
-            max(1, runner.workers),
-            sum(bool(np.all(s <= -1e5)) for s in scores[k]),
-            "reference" if k == 0 else "candidate",
+        b
+        for r in chosen
+        for b in bench_body(
+            r, cfg.body(r.morphology), frames, candidate=cand and cand.body(r.morphology)
         )
-        for k in range(len(bodies))
     ]
 
 
-def projected_hours(frames: dict[str, int], frames_per_s: float, workers: int, eff: float) -> float:
-    """Wall hours of ``frames`` episode frames at ``frames_per_s`` per worker on ``workers``
-    workers with parallel efficiency ``eff``."""
-    return sum(frames.values()) / (frames_per_s * workers * eff) / 3600.0
+#: The robots ``coro bench pairs`` times by default.
+PAIR_ROBOTS = "quad_01,quad_05,hex_03,hex_08"
 
 
-@dataclass(frozen=True)
-class GenerationBench:
-    """Wall seconds of whole NSGA-III generations of one morphology at a config's scale, run
-    through the evolution's own code (problem, algorithm, runner), nothing stored."""
-
-    morphology: str
-    population: int
-    frames_per_individual: int
-    workers: int
-    seconds: tuple[float, ...]  # per generation: the initial population first
-
-    @property
-    def frames_per_s(self) -> float:
-        """Episode frames per second of wall time over the bred generations (all if only one)."""
-        bred = self.seconds[1:] or self.seconds
-        return self.population * self.frames_per_individual * len(bred) / sum(bred)
+def one_core(cfg: ExperimentConfig) -> ExperimentConfig:
+    """``cfg`` on the sequential runner with one worker (what ``coro bench pairs`` times)."""
+    return dataclasses.replace(cfg, runner=RunnerConfig(backend="sequential", workers=1))
 
 
-def bench_generations(
-    morphology: str, evo: Any, runner: Any, generations: int, body: Any, seed: int = 11
-) -> GenerationBench:
-    """Run ``generations`` generations (the initial population counts as the first) of the
-    locomotion evolution of ``evo`` on ``body`` over ``runner``'s workers, timing each."""
-    from coroboree.method.evolution.driver import EvolutionRun
-    from coroboree.method.evolution.operators import generation_termination, locomotion_algorithm
-    from coroboree.method.evolution.problems import evaluate_locomotion, locomotion_problem
-    from coroboree.pipeline.jobs import ordered_runner
-    from coroboree.robot.control.params import seconds_to_frames
+def time_pairs(
+    cfg: ExperimentConfig, store: Store, teachers: FreeRuns, learners: FreeRuns, n_pairs: int
+) -> PairsBench:
+    """``coro bench pairs``: the first ``n_pairs`` pair jobs at the config's first Γ among the
+    stored free runs (``teachers`` teach ``learners``), timed in this process and projected to
+    the 930-pair sweep on the config's workers."""
+    planned = plan.pair_specs(one_core(cfg), teachers, cfg.protocol.gammas[0], learners)
+    planned = planned[:n_pairs]
+    if not planned:
+        raise CoroError("no pairs to time")
+    return bench_pairs(store, [p.spec for p in planned], cfg.protocol.n_frames, cfg.runner.workers)
 
-    stage = seconds_to_frames(evo.stage_seconds)
-    times: list[float] = []
-    with ordered_runner(runner) as run:
-        problem = locomotion_problem(morphology, evo, seed, body=body, runner=run)
-        warm = [
-            problem.task((1,) * problem.n_var, problem.seeds("warm", k))
-            for k in range(max(1, runner.workers))
-        ]
-        run(evaluate_locomotion, warm)  # start the workers and compile there
-        gens = EvolutionRun(
-            problem, locomotion_algorithm(evo), generation_termination(generations), seed
-        )
-        while not gens.finished:
-            t = time.perf_counter()
-            gens.step()
-            times.append(time.perf_counter() - t)
-    return GenerationBench(
-        morphology,
-        evo.population,
-        evo.evaluations * 3 * stage,
-        max(1, runner.workers),
-        tuple(times),
-    )
+
+# --- candidate bodies (--physics) ----------------------------------------------------------------
+
+
+def parse_physics(items: list[str]) -> dict[str, dict[str, Any]]:
+    """``--physics`` items ``[quad.|hex.]field=value`` → body overrides per morphology (an item
+    without a morphology applies to both); values are JSON numbers or bare strings."""
+    out: dict[str, dict[str, Any]] = {"quad": {}, "hex": {}}
+    for item in items:
+        name, sep, text = item.partition("=")
+        if not sep or not name.strip() or not text.strip():
+            raise CoroError(f"--physics expects field=value, got {item!r}")
+        morph, _, field = name.strip().rpartition(".")
+        if morph and morph not in out:
+            raise CoroError(
+                f"--physics {item!r}: unknown morphology {morph!r}; expected quad or hex"
+            )
+        try:
+            value = json.loads(text)
+        except json.JSONDecodeError:
+            value = text.strip()
+        for m in (morph,) if morph else tuple(out):
+            out[m][field] = value
+    return out
+
+
+def with_physics(cfg: ExperimentConfig, physics: dict[str, dict[str, Any]]) -> ExperimentConfig:
+    """``cfg`` with the body overrides ``physics`` on top of its own (learners' and teachers'),
+    checked as a config's ``[bodies]`` would be."""
+
+    def merged(bodies: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
+        return {m: {**bodies.get(m, {}), **physics.get(m, {})} for m in ("quad", "hex")}
+
+    out = dataclasses.replace(cfg, bodies=merged(cfg.bodies))
+    if cfg.teacher_bodies_from:
+        out = dataclasses.replace(out, teacher_bodies=merged(cfg.teacher_bodies))
+    try:
+        out.validate()
+    except ConfigError as exc:
+        raise CoroError(f"--physics: {exc}") from None
+    return out
+
+
+def candidate_config(
+    cfg: ExperimentConfig, physics: dict[str, dict[str, Any]] | None
+) -> ExperimentConfig | None:
+    """:func:`with_physics` of ``cfg``, or None when ``physics`` sets nothing."""
+    return with_physics(cfg, physics) if physics and any(physics.values()) else None

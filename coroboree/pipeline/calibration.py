@@ -12,6 +12,10 @@
 
 The order ``calibration.order`` × ``rounds`` is a chain: each job's input is
 the previous one, whose best body it holds fixed as the other morphology's.
+
+The search's problem (unit cube ↔ body overrides, the candidates' scores) is in
+``calibration_problem``; ``coro calibrate``'s loop, ``--check`` and the calibrated
+config it writes are in ``calibration_run``.
 """
 
 from __future__ import annotations
@@ -23,17 +27,18 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
+from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
-from coroboree.method.calibration import (
-    DEFAULT_WEIGHTS,
-    CandidateTask,
-    RobotRun,
-    d_free_target,
-    evaluate,
-    run_candidate,
+from coroboree.method.calibration import DEFAULT_WEIGHTS, run_candidate
+from coroboree.method.evolution.problems import Runner
+from coroboree.pipeline.calibration_problem import (
+    CalibrationProblem,
+    candidate_task,
+    robot_decay,
+    start_point,
 )
-from coroboree.method.evolution.problems import BatchProblem
-from coroboree.robot.bodies.registry import body_from_key, body_params, overrides_from, params_dict
+from coroboree.pipeline.jobs import Progress
+from coroboree.robot.bodies.registry import body_from_key, body_params, params_dict
 from coroboree.robot.control.params import seconds_to_frames
 from coroboree.seeds import derive_seed
 from coroboree.store import schemas
@@ -102,43 +107,8 @@ def load_study_targets(store: Store, key: str) -> StudyFreeRuns:
 # --- specs --------------------------------------------------------------------------------
 
 
-def searched(space: dict[str, tuple[float, float]]) -> dict[str, tuple[float, float]]:
-    """The parameters CMA-ES moves (low < high); the others are fixed at their value."""
-    return {k: v for k, v in space.items() if v[0] < v[1]}
-
-
-def start_point(morphology: str, space: dict[str, tuple[float, float]]) -> np.ndarray:
-    """The default body's values in the unit cube of the searched space (clipped into it)."""
-    flat = _flat(params_dict(body_params(morphology)))
-    x = [(flat[name] - lo) / (hi - lo) for name, (lo, hi) in searched(space).items()]
-    return np.clip(np.array(x, dtype=np.float64), 0.0, 1.0)
-
-
-def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, float]:
-    out: dict[str, float] = {}
-    for k, v in d.items():
-        name = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out |= _flat(v, name + ".")
-        elif isinstance(v, list):
-            out |= {f"{name}.{i}": float(x) for i, x in enumerate(v)}
-        elif isinstance(v, int | float) and not isinstance(v, bool):
-            out[name] = float(v)
-    return out
-
-
-def decode(morphology: str, space: dict[str, tuple[float, float]], x: np.ndarray) -> dict[str, Any]:
-    """The body overrides of a point of the unit cube of the searched space (fixed values too)."""
-    values = {name: lo for name, (lo, hi) in space.items() if lo == hi}
-    values |= {
-        name: lo + float(np.clip(v, 0.0, 1.0)) * (hi - lo)
-        for (name, (lo, hi)), v in zip(searched(space).items(), x, strict=True)
-    }
-    return overrides_from(morphology, values)
-
-
 def calibrate_spec(
-    cfg: Any,
+    cfg: ExperimentConfig,
     morphology: str,
     round_: int,
     robots_key: str,
@@ -191,126 +161,26 @@ def _robots(store: Store, key: str) -> list[dict[str, Any]]:
     return store.read_table(rec, "robots").to_pylist()
 
 
-def _task(
-    body: Any,
-    rows: list[dict[str, Any]],
-    n_frames: int,
-    drive: float,
-    seed: int,
-    k: int,
-    decays: tuple[float, ...],
-) -> CandidateTask:
-    return CandidateTask(
-        body=body,
-        robots=tuple(
-            (r["robot_id"], r["morphology"], tuple(r["cpg_body"]), tuple(r["filter"])) for r in rows
-        ),
-        seeds={
-            r["robot_id"]: tuple(derive_seed(seed, "free", r["robot_id"], i) for i in range(k))
-            for r in rows
-        },
-        n_frames=n_frames,
-        drive=drive,
-        decays=decays,
-    )
+def _other_runs(spec: JobSpec, store: Store, runner: Runner) -> tuple[Any, ...]:
+    """The study's targets, its robots' rows, and the other morphology's free runs on its
+    body held fixed (``other_body``): what every candidate of ``spec`` is scored with."""
+    p = spec.params
+    other = next(m for m in MORPHS if m != p["morphology"])
+    study = load_study_targets(store, spec.inputs["study"])
+    rows = [r for r in _robots(store, spec.inputs["robots"]) if r["robot_id"] in study.mean_input]
+    decays = tuple(robot_decay(r) for r in rows)
+    other_rows = [r for r in rows if r["morphology"] == other]
+    other_body = body_from_key(other, p["other_body"])
+    task = candidate_task(other_body, other_rows, p["n_frames"], p["drive"], p["seed"], 1, decays)
+    (others,) = runner(run_candidate, [task])
+    return study, rows, others
 
 
-class CalibrationProblem(BatchProblem):
-    """CMA-ES's problem: a point of the unit cube → −loss (objectives are maximised).
-
-    Every evaluated candidate is kept in ``history`` (generation, x, overrides,
-    loss, terms, targets) for the job's candidates table.
-    """
-
-    task_fn = staticmethod(run_candidate)
-
-    def __init__(
-        self,
-        spec: JobSpec,
-        study: StudyFreeRuns,
-        rows: list[dict[str, Any]],
-        others: dict[str, RobotRun],
-        runner: Any,
-    ) -> None:
-        p = spec.params
-        self.space = {k: (float(v[0]), float(v[1])) for k, v in p["space"].items()}
-        if not searched(self.space):
-            raise CoroError(f"calibration.{p['morphology']}: no parameter has a range to search")
-        super().__init__(
-            len(searched(self.space)),
-            1,
-            base_seed=p["seed"],
-            runner=runner,
-            bounds=(0.0, 1.0),
-            vtype=float,
-        )
-        self.morphology = p["morphology"]
-        self.study = study
-        self.weights = p["weights"]
-        self.n_frames, self.drive, self.k = p["n_frames"], p["drive"], p["evaluations"]
-        self.rows = [r for r in rows if r["morphology"] == self.morphology]
-        self.decays = tuple(
-            float(robot_decay(r)) for r in rows if r["robot_id"] in study.mean_input
-        )
-        self.all_decays = {r["robot_id"]: robot_decay(r) for r in rows}
-        self.others = others
-        self.history: list[dict[str, Any]] = []
-
-    def tasks(self, X: np.ndarray, generation: int) -> list[CandidateTask]:
-        out = []
-        for x in X:
-            body = body_params(self.morphology, decode(self.morphology, self.space, x))
-            out.append(
-                _task(
-                    body, self.rows, self.n_frames, self.drive, self.base_seed, self.k, self.decays
-                )
-            )
-        return out
-
-    def objectives_batch(self, X: np.ndarray, generation: int, on_chunk: Any = None) -> np.ndarray:
-        tasks = self.tasks(np.asarray(X), generation)
-        results = self.runner(run_candidate, tasks)
-        F = []
-        for i, (x, runs) in enumerate(zip(X, results, strict=True)):
-            ev = self.score(runs)
-            self.history.append(
-                {
-                    "generation": generation,
-                    "index": i,
-                    "x": [float(v) for v in x],
-                    "overrides": json.dumps(decode(self.morphology, self.space, x), sort_keys=True),
-                    "loss": ev.loss,
-                    "terms": json.dumps(ev.terms, sort_keys=True),
-                    "targets": json.dumps(ev.targets, sort_keys=True),
-                }
-            )
-            F.append([-ev.loss])
-            if on_chunk is not None:
-                on_chunk(len(F), np.array(F))
-        return np.array(F, dtype=np.float64)
-
-    def score(self, runs: dict[str, RobotRun]) -> Any:
-        learners = {**runs, **self.others}
-        periods = {r: max(1, run.period) for r, run in runs.items()}  # the authors' convention
-        shape = d_free_target(runs, learners, self.all_decays, periods)
-        return evaluate(runs, self.study, shape, self.weights)
-
-    def __getstate__(self) -> dict[str, Any]:
-        state = super().__getstate__()
-        state["history"] = []
-        return state
-
-
-def robot_decay(row: dict[str, Any]) -> float:
-    from coroboree.robot.genome import decode_filter
-
-    return decode_filter(row["morphology"], row["filter"]).decay
-
-
-def compute_calibrate(
-    spec: JobSpec, store: Store, *, runner: Any, resume: bool, progress: Any
-) -> dict[str, pa.Table]:
-    """A calibrate job: CMA-ES over the space, checkpointed after every generation."""
+def _cmaes_run(
+    spec: JobSpec, store: Store, problem: CalibrationProblem, resume: bool, progress: Progress
+) -> Any:
+    """The job's CMA-ES run (``EvolutionRun``), resumed from its checkpoint with ``resume``;
+    it writes each generation's candidates and its state as checkpoints."""
     import io
 
     import pyarrow.parquet as pq
@@ -320,21 +190,8 @@ def compute_calibrate(
     from coroboree.method.evolution.operators import generation_termination
 
     p = spec.params
-    morph = p["morphology"]
-    other = next(m for m in MORPHS if m != morph)
-    study = load_study_targets(store, spec.inputs["study"])
-    rows = [r for r in _robots(store, spec.inputs["robots"]) if r["robot_id"] in study.mean_input]
-    decays = tuple(robot_decay(r) for r in rows)
-    other_rows = [r for r in rows if r["morphology"] == other]
-    other_body = body_from_key(other, p["other_body"])
-    (others,) = runner(
-        run_candidate,
-        [_task(other_body, other_rows, p["n_frames"], p["drive"], p["seed"], 1, decays)],
-    )
-    problem = CalibrationProblem(spec, study, rows, others, runner)
-    folder = store.checkpoint_dir(spec.kind, spec.key)
-    state = folder / "state.pkl"
-    label = f"calibrate {morph} round {p['round']}"
+    state = store.checkpoint_dir(spec.kind, spec.key) / "state.pkl"
+    label = f"calibrate {p['morphology']} round {p['round']}"
 
     def on_generation(gen: int, data: bytes, X: np.ndarray, F: np.ndarray) -> None:
         buf = io.BytesIO()
@@ -347,40 +204,31 @@ def compute_calibrate(
         progress.evaluations(label, done, total, tuple(-b for b in best))
 
     if resume and state.exists():
-        run = EvolutionRun.from_checkpoint(
+        return EvolutionRun.from_checkpoint(
             state.read_bytes(), problem, on_generation=on_generation, on_progress=on_progress
         )
-    else:
-        store.clear_checkpoints(spec.kind, spec.key)
-        space = problem.space
-        algorithm = SimpleCMAES(
-            sigma=p["sigma"],
-            opts={"popsize": p["population"], "verbose": -9},
-            x0=start_point(morph, space),
-        )
-        run = EvolutionRun(
-            problem,
-            algorithm,
-            generation_termination(p["generations"]),
-            p["seed"],
-            on_generation=on_generation,
-            on_progress=on_progress,
-        )
-    result = run.run()
-    candidates = pa.concat_tables(
-        [pq.read_table(folder / f"gen_{g:05d}.parquet") for g in range(1, result.generations + 1)]
+    store.clear_checkpoints(spec.kind, spec.key)
+    algorithm = SimpleCMAES(
+        sigma=p["sigma"],
+        opts={"popsize": p["population"], "verbose": -9},
+        x0=start_point(p["morphology"], problem.space),
     )
+    return EvolutionRun(
+        problem,
+        algorithm,
+        generation_termination(p["generations"]),
+        p["seed"],
+        on_generation=on_generation,
+        on_progress=on_progress,
+    )
+
+
+def _best_table(morph: str, candidates: pa.Table) -> pa.Table:
+    """The candidate with the least loss as the job's ``best`` table (its whole body too)."""
     best_i = int(np.argmin(candidates["loss"].to_numpy()))
     best = candidates.slice(best_i, 1).to_pylist()[0]
     body = body_params(morph, json.loads(best["overrides"]))
-    logbook = pa.Table.from_pylist(
-        [
-            {k: e[k] for k in ("generation", "evaluations", "min", "median", "max")}
-            for e in result.logbook
-        ],
-        schema=schemas.LOGBOOK,
-    )
-    best_table = schemas.table_from_rows(
+    return schemas.table_from_rows(
         [
             {
                 "morphology": morph,
@@ -394,14 +242,37 @@ def compute_calibrate(
         ],
         schemas.CALIBRATED,
     )
-    return {"candidates": candidates, "logbook": logbook, "best": best_table}
 
 
-# --- the chain, and the calibrated config --------------------------------------------------
+def compute_calibrate(
+    spec: JobSpec, store: Store, *, runner: Runner, resume: bool, progress: Progress
+) -> dict[str, pa.Table]:
+    """A calibrate job: CMA-ES over the space, checkpointed after every generation."""
+    import pyarrow.parquet as pq
+
+    study, rows, others = _other_runs(spec, store, runner)
+    problem = CalibrationProblem(spec, study, rows, others, runner)
+    result = _cmaes_run(spec, store, problem, resume, progress).run()
+    folder = store.checkpoint_dir(spec.kind, spec.key)
+    candidates = pa.concat_tables(
+        [pq.read_table(folder / f"gen_{g:05d}.parquet") for g in range(1, result.generations + 1)]
+    )
+    logbook = pa.Table.from_pylist(
+        [
+            {k: e[k] for k in ("generation", "evaluations", "min", "median", "max")}
+            for e in result.logbook
+        ],
+        schema=schemas.LOGBOOK,
+    )
+    best = _best_table(spec.params["morphology"], candidates)
+    return {"candidates": candidates, "logbook": logbook, "best": best}
+
+
+# --- the chain -----------------------------------------------------------------------------
 
 
 def calibration_chain(
-    cfg: Any, store: Store, robots_key: str, study_key: str, only: str | None = None
+    cfg: ExperimentConfig, store: Store, robots_key: str, study_key: str, only: str | None = None
 ) -> list[JobSpec]:
     """The calibrate jobs of a config in order, as far as the store lets them be known.
 
@@ -435,33 +306,3 @@ def calibrated_overrides(store: Store, chain: list[JobSpec]) -> dict[str, dict[s
         if best is not None:
             out[spec.params["morphology"]] = json.loads(best["overrides"])
     return out
-
-
-def _toml_value(v: Any) -> str:
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, int):
-        return str(v)
-    if isinstance(v, float):
-        return repr(v)
-    if isinstance(v, str):
-        return json.dumps(v)
-    if isinstance(v, list | tuple):
-        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
-    raise TypeError(f"no TOML form for {v!r}")
-
-
-def calibrated_toml(overrides: dict[str, dict[str, Any]], header: list[str]) -> str:
-    """A config fragment with ``[bodies.<m>]`` (and ``[bodies.<m>.sensor]``) tables."""
-    lines = [f"# {h}" if h else "#" for h in header]
-    for morph in MORPHS:
-        if morph not in overrides:
-            continue
-        o = dict(overrides[morph])
-        sensor = o.pop("sensor", None)
-        lines += ["", f"[bodies.{morph}]"]
-        lines += [f"{k} = {_toml_value(v)}" for k, v in sorted(o.items())]
-        if sensor:
-            lines += ["", f"[bodies.{morph}.sensor]"]
-            lines += [f"{k} = {_toml_value(v)}" for k, v in sorted(sensor.items())]
-    return "\n".join(lines) + "\n"

@@ -24,7 +24,10 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
+from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
+from coroboree.method.evolution.problems import Runner
+from coroboree.pipeline.jobs import Progress
 from coroboree.robot.bodies.registry import body_from_key, params_dict
 from coroboree.robot.control.params import FRAME_SECONDS, seconds_to_frames
 from coroboree.seeds import derive_seed
@@ -39,7 +42,7 @@ SELECT_RAMP_FRAMES = 50
 # --- specs --------------------------------------------------------------------------------
 
 
-def evolve_spec(cfg: Any, morphology: str, run: int) -> JobSpec:
+def evolve_spec(cfg: ExperimentConfig, morphology: str, run: int) -> JobSpec:
     return job_spec(
         schemas.EVOLVE,
         {
@@ -52,7 +55,7 @@ def evolve_spec(cfg: Any, morphology: str, run: int) -> JobSpec:
     )
 
 
-def reevaluate_spec(cfg: Any, evolve: JobSpec) -> JobSpec:
+def reevaluate_spec(cfg: ExperimentConfig, evolve: JobSpec) -> JobSpec:
     return job_spec(
         schemas.REEVALUATE,
         {"evaluations": cfg.evolution.final_evaluations},
@@ -60,7 +63,7 @@ def reevaluate_spec(cfg: Any, evolve: JobSpec) -> JobSpec:
     )
 
 
-def select_spec(cfg: Any, reevaluate: JobSpec) -> JobSpec:
+def select_spec(cfg: ExperimentConfig, reevaluate: JobSpec) -> JobSpec:
     return job_spec(
         schemas.SELECT,
         {"z_max": Z_MAX, "free_seconds": cfg.protocol.seconds, "drive": cfg.protocol.drive},
@@ -68,7 +71,7 @@ def select_spec(cfg: Any, reevaluate: JobSpec) -> JobSpec:
     )
 
 
-def filter_spec(cfg: Any, select: JobSpec, row: dict[str, Any]) -> JobSpec:
+def filter_spec(cfg: ExperimentConfig, select: JobSpec, row: dict[str, Any]) -> JobSpec:
     morph = row["morphology"]
     return job_spec(
         schemas.FILTER_EVOLVE,
@@ -133,7 +136,7 @@ def run_evolution(
     generations: int,
     seed: int,
     resume: bool,
-    progress: Any,
+    progress: Progress,
     label: str,
 ) -> dict[str, pa.Table]:
     """Drive one NSGA-III run with a checkpoint after every generation; returns its tables."""
@@ -195,7 +198,7 @@ def _input(store: Store, kind: schemas.JobKind, key: str, table: str) -> tuple[J
     return rec, store.read_table(rec, table).to_pylist()
 
 
-def _locomotion_problem(evolve_params: dict[str, Any], runner: Any) -> Any:
+def _locomotion_problem(evolve_params: dict[str, Any], runner: Runner) -> Any:
     from coroboree.config import EvolutionConfig
     from coroboree.method.evolution.problems import locomotion_problem
 
@@ -206,7 +209,7 @@ def _locomotion_problem(evolve_params: dict[str, Any], runner: Any) -> Any:
 
 
 def compute_evolve(
-    spec: JobSpec, store: Store, *, runner: Any, resume: bool, progress: Any
+    spec: JobSpec, store: Store, *, runner: Runner, resume: bool, progress: Progress
 ) -> dict[str, pa.Table]:
     """An evolve job: the NSGA-III locomotion run of its parameters."""
     from coroboree.method.evolution.operators import locomotion_algorithm
@@ -226,7 +229,7 @@ def compute_evolve(
     )
 
 
-def compute_reevaluate(spec: JobSpec, store: Store, *, runner: Any) -> dict[str, pa.Table]:
+def compute_reevaluate(spec: JobSpec, store: Store, *, runner: Runner) -> dict[str, pa.Table]:
     """A reevaluate job: its evolve job's final population, median of k evaluations."""
     from coroboree.method.evolution.problems import reevaluate_locomotion
 
@@ -237,7 +240,7 @@ def compute_reevaluate(spec: JobSpec, store: Store, *, runner: Any) -> dict[str,
     return {"final": _final_table(X, F)}
 
 
-def compute_select(spec: JobSpec, store: Store, *, runner: Any) -> dict[str, pa.Table]:
+def compute_select(spec: JobSpec, store: Store, *, runner: Runner) -> dict[str, pa.Table]:
     """A select job: Eq. 5 on the re-evaluated population, and each pick's free period."""
     from coroboree.method.entrainment import FreePeriodTask, free_period
     from coroboree.method.selection import select_eq5_details
@@ -287,7 +290,7 @@ def compute_select(spec: JobSpec, store: Store, *, runner: Any) -> dict[str, pa.
 
 
 def compute_filter(
-    spec: JobSpec, store: Store, *, runner: Any, resume: bool, progress: Any
+    spec: JobSpec, store: Store, *, runner: Runner, resume: bool, progress: Progress
 ) -> dict[str, pa.Table]:
     """A filter-evolve job: NSGA-III on the filter genes of one selected robot."""
     from coroboree.config import FilterEvolutionConfig

@@ -100,6 +100,14 @@ class RunReport:
         return not self.failed and not self.skipped_failed
 
 
+def must_succeed(report: RunReport) -> RunReport:
+    """``report`` itself when no job failed; else a :class:`CoroError` naming the first failure
+    (for jobs run in this process one after the other, where a failure ends the command)."""
+    for _label, key, err in report.failed:
+        raise CoroError(f"{report.desc} job {key[:12]} failed: {err}")
+    return report
+
+
 def execute(store_root: str, job: Job) -> tuple[str, str, str]:
     """Compute one job and write it into the store (runs on a worker). Returns (key, status, error)."""
     store = Store(store_root)

@@ -12,15 +12,18 @@ report's figures.
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pyarrow as pa
 
+from coroboree.config import RunnerConfig
+from coroboree.errors import CoroError
 from coroboree.method import analysis
 from coroboree.method.social import ProtocolParams, StageRun, pair_measures, run_pair
 from coroboree.pipeline.freerun import job_body, job_robot, load_free
-from coroboree.pipeline.jobs import Job
+from coroboree.pipeline.jobs import Job, RunReport, run_jobs
 from coroboree.pipeline.teachers import FREE, Teacher, learned_signal_table, load_teacher
 from coroboree.robot.robot import assemble
 from coroboree.seeds import key_seed
@@ -156,10 +159,11 @@ def simulate_pair(spec: JobSpec, store: Store) -> tuple[dict[str, Any], dict[str
     return row, traces
 
 
-def compute_pair(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
-    """The pair job: one row of the PAIRS schema (and, with ``keep_learned``, the learned gait
-    when the feedback stage ran)."""
-    row, traces = simulate_pair(spec, store)
+def pair_tables(
+    spec: JobSpec, row: dict[str, Any], traces: dict[str, np.ndarray]
+) -> dict[str, pa.Table]:
+    """A pair job's tables from its simulated row and traces: one row of the PAIRS schema (and,
+    with ``keep_learned``, the learned gait when the feedback stage ran)."""
     tables = {"pair": schemas.table_from_rows([row], schemas.PAIRS)}
     if spec.params.get("keep_learned") and "learned_gait" in traces:
         protocol = ProtocolParams(**spec.params["protocol"])
@@ -167,6 +171,12 @@ def compute_pair(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
             traces["learned_gait"], traces["x_learned"], protocol.impulse
         )
     return tables
+
+
+def compute_pair(spec: JobSpec, store: Store) -> dict[str, pa.Table]:
+    """The pair job: :func:`pair_tables` of the simulated pair."""
+    row, traces = simulate_pair(spec, store)
+    return pair_tables(spec, row, traces)
 
 
 def pair_trace_table(traces: dict[str, np.ndarray]) -> pa.Table:
@@ -251,3 +261,51 @@ def telling_trace_jobs(store: Store, sweep: JobRecord) -> list[Job]:
                 Job(trace_spec(key), compute_trace, f"trace {pick.teacher}->{pick.learner}")
             )
     return jobs
+
+
+@dataclass(frozen=True)
+class PairRun:
+    """One pair run in this process: its row and time series, and its pair-job key."""
+
+    row: dict[str, Any]
+    traces: dict[str, np.ndarray]
+    key: str
+
+
+class _Simulated:
+    """Compute functions for one pair's pair and pair-trace jobs that keep what they simulated
+    (so that a pair is simulated once, even when both jobs run)."""
+
+    def __init__(self, spec: JobSpec) -> None:
+        self.spec = spec
+        self.run: tuple[dict[str, Any], dict[str, np.ndarray]] | None = None
+
+    def simulated(self, store: Store) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+        if self.run is None:
+            self.run = simulate_pair(self.spec, store)
+        return self.run
+
+    def pair(self, spec: JobSpec, store: Store) -> dict[str, pa.Table]:
+        return pair_tables(spec, *self.simulated(store))
+
+    def trace(self, spec: JobSpec, store: Store) -> dict[str, pa.Table]:
+        return {"trace": pair_trace_table(self.simulated(store)[1])}
+
+
+def _must_succeed(report: RunReport) -> None:
+    if not report.ok:
+        label, key, err = (report.failed + report.skipped_failed)[0]
+        raise CoroError(f"the pair job {label} ({key[:12]}) failed: {err}")
+
+
+def run_pair_here(store: Store, spec: JobSpec, label: str) -> PairRun:
+    """``coro learn``: one pair job and its pair-trace job through :func:`run_jobs`, in this
+    process (a failure leaves its failed record); the pair is simulated once, also when both
+    jobs are done (its row and traces are what the command shows)."""
+    sim = _Simulated(spec)
+    here = RunnerConfig(backend="sequential")
+    _must_succeed(run_jobs(store, [Job(spec, sim.pair, label)], here, "learn", here=True))
+    trace = Job(trace_spec(spec.key), sim.trace, f"trace {label}")
+    _must_succeed(run_jobs(store, [trace], here, "learn trace", here=True))
+    row, traces = sim.simulated(store)
+    return PairRun(row, traces, spec.key)

@@ -8,7 +8,7 @@ function plans as far as the store lets it be known and says why it stops.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -18,10 +18,14 @@ from coroboree.pipeline import evolution as evo
 from coroboree.pipeline.analysis import analysis_spec
 from coroboree.pipeline.freerun import FreeRuns, FreeRunSettings, free_runs, free_spec
 from coroboree.pipeline.pairs import pair_spec, recorded_spec, sweep_spec, telling_trace_jobs
-from coroboree.robot.robot import Robot, robot_from_genes, robots_in_store
+from coroboree.pipeline.robotsets import robots_in_store
+from coroboree.robot.robot import Robot, robot_from_genes
 from coroboree.seeds import derive_seed
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store
+
+if TYPE_CHECKING:
+    from coroboree.config import ExperimentConfig
 
 
 @dataclass(frozen=True)
@@ -36,7 +40,7 @@ class EvolutionPlan:
     excluded: tuple[str, ...]  # selected robots without a free gait (no filter evolved)
 
 
-def evolution_plan(cfg: Any, store: Store) -> EvolutionPlan:
+def evolution_plan(cfg: ExperimentConfig, store: Store) -> EvolutionPlan:
     """evolve → reevaluate → select for every morphology and run; filters once selected."""
     evolve = [
         evo.evolve_spec(cfg, m, r) for m in evo.MORPHS for r in range(1, cfg.evolution.runs + 1)
@@ -64,7 +68,7 @@ def evolution_plan(cfg: Any, store: Store) -> EvolutionPlan:
     )
 
 
-def evolved_robots(cfg: Any, store: Store) -> list[Robot] | None:
+def evolved_robots(cfg: ExperimentConfig, store: Store) -> list[Robot] | None:
     """This config's evolved robot set, or None while its robots job is not done."""
     plan = evolution_plan(cfg, store)
     rec = store.record(plan.robots.kind, plan.robots.key) if plan.robots is not None else None
@@ -77,12 +81,12 @@ def evolved_robots(cfg: Any, store: Store) -> list[Robot] | None:
     ]
 
 
-def free_settings(cfg: Any) -> FreeRunSettings:
+def free_settings(cfg: ExperimentConfig) -> FreeRunSettings:
     return FreeRunSettings(seconds=cfg.protocol.seconds, drive=cfg.protocol.drive)
 
 
 def free_specs(
-    cfg: Any, robots: list[Robot], teachers: bool = False, replicate: int = 0
+    cfg: ExperimentConfig, robots: list[Robot], teachers: bool = False, replicate: int = 0
 ) -> dict[str, JobSpec]:
     """The record-free job of every robot (by id), on the config's bodies (or, for
     ``teachers``, on the teachers' bodies: the same unless ``teacher_bodies_from`` is set);
@@ -92,12 +96,12 @@ def free_specs(
     return {r.robot_id: free_spec(r, settings, body(r.morphology), replicate) for r in robots}
 
 
-def split_bodies(cfg: Any) -> bool:
+def split_bodies(cfg: ExperimentConfig) -> bool:
     """Whether teachers and learners run on different bodies (an ablation)."""
     return bool(cfg.teacher_bodies_from)
 
 
-def protocol_for(cfg: Any, gamma: float) -> ProtocolParams:
+def protocol_for(cfg: ExperimentConfig, gamma: float) -> ProtocolParams:
     """The protocol constants of a config at one Γ."""
     p = cfg.protocol
     try:
@@ -123,7 +127,9 @@ def study_index(robot: Robot) -> int | None:
     return int(number) + (18 if morph == "hex" else 0)
 
 
-def stage_seed(cfg: Any, teacher: Robot, learner: Robot, keys: tuple[str, str]) -> int | None:
+def stage_seed(
+    cfg: ExperimentConfig, teacher: Robot, learner: Robot, keys: tuple[str, str]
+) -> int | None:
     """The seed of a pair's sync, weight-learning and self-sync stages (None: the learner's own).
 
     With ``stage_seeds = "pair"``: the authors' 333 + 36·teacher + 2·learner for two of the
@@ -138,7 +144,9 @@ def stage_seed(cfg: Any, teacher: Robot, learner: Robot, keys: tuple[str, str]) 
     return derive_seed(0, "stages", *keys)
 
 
-def teacher_keep(cfg: Any, store: Store, teachers: FreeRuns) -> dict[str, float] | None:
+def teacher_keep(
+    cfg: ExperimentConfig, store: Store, teachers: FreeRuns
+) -> dict[str, float] | None:
     """Per morphology the probability of keeping a teacher's step event (``teacher_signal =
     "thinned"``): the study's median mean input of that morphology's kept teachers over ours
     (capped at 1), or None for the signals as recorded."""
@@ -177,8 +185,39 @@ def kept_pair_robots(teachers: FreeRuns, learners: FreeRuns) -> list[Robot]:
     return [r for r in teachers.kept if r.robot_id in learners.summaries]
 
 
+def pair_job(
+    cfg: ExperimentConfig,
+    teacher: Robot,
+    learner: Robot,
+    keys: tuple[str, str],
+    protocol: ProtocolParams,
+    keep: dict[str, float] | None = None,
+) -> PairJobSpec:
+    """The pair job of one teacher and learner (``coro pairs`` and ``coro learn`` alike).
+
+    keys: the teacher's and the learner's record-free keys; keep: the thinning probability
+    per teacher morphology (``teacher_keep``; None: the signal as recorded).
+    """
+    signal = (
+        {"rule": "as-recorded"}
+        if keep is None
+        else {"rule": "thinned", "keep": keep[teacher.morphology]}
+    )
+    spec = pair_spec(
+        teacher.robot_id,
+        keys[0],
+        learner.robot_id,
+        keys[1],
+        protocol,
+        cfg.protocol.d_window,
+        stage_seed=stage_seed(cfg, teacher, learner, keys),
+        teacher_signal=signal,
+    )
+    return PairJobSpec(spec, f"{teacher.robot_id}->{learner.robot_id}")
+
+
 def pair_specs(
-    cfg: Any,
+    cfg: ExperimentConfig,
     teachers: FreeRuns,
     gamma: float,
     learners: FreeRuns | None = None,
@@ -192,35 +231,22 @@ def pair_specs(
     learners = learners or teachers
     protocol = protocol_for(cfg, gamma)
     kept = kept_pair_robots(teachers, learners)
-    out = []
-    for t in kept:
-        for learner in kept:
-            if t.robot_id == learner.robot_id:
-                continue
-            keys = (teachers.keys[t.robot_id], learners.keys[learner.robot_id])
-            signal = (
-                {"rule": "as-recorded"}
-                if keep is None
-                else {
-                    "rule": "thinned",
-                    "keep": keep[t.morphology],
-                }
-            )
-            spec = pair_spec(
-                t.robot_id,
-                keys[0],
-                learner.robot_id,
-                keys[1],
-                protocol,
-                cfg.protocol.d_window,
-                stage_seed=stage_seed(cfg, t, learner, keys),
-                teacher_signal=signal,
-            )
-            out.append(PairJobSpec(spec, f"{t.robot_id}->{learner.robot_id}"))
-    return out
+    return [
+        pair_job(
+            cfg,
+            t,
+            learner,
+            (teachers.keys[t.robot_id], learners.keys[learner.robot_id]),
+            protocol,
+            keep,
+        )
+        for t in kept
+        for learner in kept
+        if t.robot_id != learner.robot_id
+    ]
 
 
-def sweep_for(cfg: Any, gamma: float, pairs: list[PairJobSpec]) -> JobSpec:
+def sweep_for(cfg: ExperimentConfig, gamma: float, pairs: list[PairJobSpec]) -> JobSpec:
     """The sweep job of one Γ's pair jobs."""
     settings = {
         "protocol": pairs[0].spec.params["protocol"],
@@ -239,7 +265,7 @@ class Stage:
     note: str = ""
 
 
-def calibration_stage(cfg: Any, store: Store) -> Stage | None:
+def calibration_stage(cfg: ExperimentConfig, store: Store) -> Stage | None:
     """The config's calibrate jobs (``coro calibrate``), when it has a calibration space."""
     from coroboree.pipeline import calibration as cal
 
@@ -255,7 +281,7 @@ def calibration_stage(cfg: Any, store: Store) -> Stage | None:
     return Stage("calibrate", tuple(chain), note)
 
 
-def stages(cfg: Any, store: Store) -> list[Stage]:
+def stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
     """Every stage of the config's pipeline with the jobs the store lets be known."""
     out: list[Stage] = []
     calibration = calibration_stage(cfg, store)

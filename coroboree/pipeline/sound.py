@@ -18,7 +18,7 @@ from __future__ import annotations
 import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pandas as pd
@@ -27,12 +27,18 @@ import pyarrow as pa
 from coroboree.errors import CoroError
 from coroboree.method import analysis, audio
 from coroboree.method.social import ProtocolParams
-from coroboree.pipeline.pairs import pair_spec
+from coroboree.pipeline.jobs import SILENT, Job, Progress
+from coroboree.pipeline.pairs import compute_pair, pair_spec
 from coroboree.pipeline.teachers import SOUND
 from coroboree.robot.control.params import FRAME_SECONDS
 from coroboree.seeds import derive_seed
 from coroboree.store import schemas
-from coroboree.store.store import JobRecord, JobSpec, Store, job_spec
+from coroboree.store.store import JobRecord, JobSpec, Store, StoreError, job_spec
+
+if TYPE_CHECKING:
+    from coroboree.config import ExperimentConfig
+    from coroboree.pipeline.sweeps import SweepRun
+    from coroboree.robot.robot import Robot
 
 LENGTH_RULE = "loop when shorter, cut when longer"  # audio.onset_counts
 SOUND_SUFFIXES = (".wav",)
@@ -270,4 +276,81 @@ def load_sound_sweep(store: Store, rec: JobRecord) -> tuple[pd.DataFrame, pd.Dat
     return (
         store.read_table(rec, "pairs").to_pandas(),
         store.read_table(rec, "sounds").to_pandas(),
+    )
+
+
+@dataclass(frozen=True)
+class StoredSoundSweep:
+    """One sound sweep of the store: its record, pair rows, sounds and per-sound outcomes."""
+
+    rec: JobRecord
+    pairs: pd.DataFrame
+    sounds: pd.DataFrame
+    outcomes: pd.DataFrame
+
+    @property
+    def config(self) -> str:
+        return str(self.rec.done.get("info", {}).get("config", ""))
+
+    @property
+    def robots(self) -> str:
+        return str(self.rec.done.get("info", {}).get("robots", ""))
+
+
+def stored_sound_sweeps(store: Store) -> tuple[list[StoredSoundSweep], list[str]]:
+    """Every readable sound sweep of the store by config, Γ and key; notes on unreadable ones."""
+    recs = sorted(
+        store.iter_records(schemas.SOUND_SWEEP.name),
+        key=lambda r: (str(r.done.get("info", {}).get("config", "")), r.params["gamma"], r.key),
+    )
+    out, notes = [], []
+    for rec in recs:
+        try:
+            pairs, sounds = load_sound_sweep(store, rec)
+        except StoreError as exc:
+            notes.append(f"sound-sweep {rec.key[:12]} left out: {exc}")
+            continue
+        out.append(StoredSoundSweep(rec, pairs, sounds, sound_outcomes(pairs, sounds)))
+    return out, notes
+
+
+def run_sound_sweep(
+    cfg: ExperimentConfig,
+    store: Store,
+    heard: list[Heard],
+    learners: list[Robot],
+    free_keys: dict[str, str],
+    gamma: float,
+    info: dict[str, Any],
+    resume: bool = False,
+    progress: Progress = SILENT,
+) -> SweepRun:
+    """One Γ of ``coro pairs --teachers-wav``: every learner against every sound (learners'
+    record-free keys in ``free_keys``), then the sound sweep gathering them."""
+    from coroboree.pipeline import plan
+    from coroboree.pipeline.sweeps import run_pairs_then_gather
+
+    protocol = plan.protocol_for(cfg, gamma)
+    d_window = cfg.protocol.d_window
+    jobs = [
+        Job(
+            sound_pair_spec(
+                h.teacher_id, h.spec.key, r.robot_id, free_keys[r.robot_id], protocol, d_window
+            ),
+            compute_pair,
+            f"{h.teacher_id}->{r.robot_id}",
+        )
+        for h in heard
+        for r in learners
+    ]
+    sounds = {h.teacher_id: h.spec.key for h in heard}
+
+    def sweep() -> Job:
+        common = {"protocol": jobs[0].spec.params["protocol"], "d_window": d_window}
+        spec = sound_sweep_spec(gamma, [j.spec.key for j in jobs], sounds, common)
+        return Job(spec, compute_sound_sweep, f"sound sweep Γ={gamma:g}", info)
+
+    desc = f"sound pairs Γ={gamma:g}"
+    return run_pairs_then_gather(
+        store, cfg.runner, jobs, sweep, desc, "sound sweep", resume, progress
     )

@@ -11,7 +11,6 @@ its robots) for every Γ.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,28 +33,6 @@ MEASURES: dict[str, str] = {
 
 def robot_ids(pairs: pd.DataFrame) -> set[str]:
     return set(pairs["teacher"].astype(str)) | set(pairs["learner"].astype(str))
-
-
-def robot_set_label(pairs: pd.DataFrame, study_ids: Sequence[str] | None) -> str:
-    """Which robots a sweep used, in words."""
-    ids = robot_ids(pairs)
-    kept = set(analysis.kept_robots(pairs)) if "mean_input" in pairs else ids
-    if study_ids and ids <= set(study_ids):
-        extra = (
-            f", {len(ids) - len(kept)} of them foot-draggers here" if len(kept) < len(ids) else ""
-        )
-        return f"the study's robots ({len(ids)} of its {len(study_ids)}{extra})"
-    if all(i.startswith(("quad_", "hex_")) and i.split("_")[1].isdigit() for i in ids):
-        return f"{len(ids)} of the study's 36 robots, {len(kept)} kept"
-    return f"{len(ids)} robots of this project ({', '.join(sorted(ids)[:3])}, …)"
-
-
-def over_study_robots(pairs: pd.DataFrame, study_ids: Sequence[str] | None) -> bool:
-    """Whether a sweep's robots are the study's own (at least two thirds of its kept robots)."""
-    if not study_ids:
-        return False
-    ids = robot_ids(pairs)
-    return ids <= set(study_ids) and len(ids) >= (2 * len(study_ids)) // 3
 
 
 def _values(pairs: pd.DataFrame, column: str) -> np.ndarray:

@@ -3,14 +3,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
-from coroboree.pipeline.sound import load_sound_sweep, sound_outcomes
 from coroboree.report.soundplot import plot_sound_outcomes
 from coroboree.report.template import esc, stats_table_html
-from coroboree.store import schemas
-from coroboree.store.store import Store, StoreError
 
 Render = Callable[[str, str, str, Callable[[Path], None]], str]
 
@@ -60,26 +58,17 @@ def outcome_table_html(outcomes) -> str:
     return stats_table_html(heads, rows)
 
 
-def sound_section(store: Store, render: Render, notes: list[str]) -> str:
-    """The HTML of every sound sweep in the store ('' when there is none); unreadable sweeps
-    become ``notes``."""
-    recs = sorted(
-        store.iter_records(schemas.SOUND_SWEEP.name),
-        key=lambda r: (str(r.done.get("info", {}).get("config", "")), r.params["gamma"], r.key),
-    )
-    if not recs:
+def sound_section(sweeps: Sequence[Any], render: Render, stored: bool | None = None) -> str:
+    """The HTML of the sound sweeps (``pipeline.sound.StoredSoundSweep``: record, pairs, sounds,
+    outcomes, config, robots; in the order given); '' when the store has none (``stored``:
+    whether it has any, readable or not; default: whether ``sweeps`` has one)."""
+    if not (bool(sweeps) if stored is None else stored):
         return ""
     parts = ['<h2 id="sound">Beyond the paper: learning from sound</h2>', INTRO]
-    for rec in recs:
-        try:
-            pairs, sounds = load_sound_sweep(store, rec)
-        except StoreError as exc:
-            notes.append(f"sound-sweep {rec.key[:12]} left out: {exc}")
-            continue
-        info = rec.done.get("info", {})
-        config, robots = info.get("config", ""), info.get("robots", "")
+    for sw in sweeps:
+        rec, pairs, sounds, outcomes = sw.rec, sw.pairs, sw.sounds, sw.outcomes
+        config, robots = sw.config, sw.robots
         gamma = rec.params["gamma"]
-        outcomes = sound_outcomes(pairs, sounds)
         impulses = ", ".join(sorted({f"{v:g}" for v in sounds["impulse"]}))
         parts.append(
             f"<h3>{esc(config or 'sound sweep')}, robots {esc(robots)}, Γ = {gamma:g} s⁻¹ "

@@ -1,5 +1,6 @@
-"""Robots: genotypes with an id, found in the store or read from a genotype file, and
-:func:`assemble`, the one place where a robot becomes a controller on a body."""
+"""Robots: genotypes with an id, read from a genotype file or built from genes, and
+:func:`assemble`, the one place where a robot becomes a controller on a body (robots in the
+store: ``pipeline.robotsets``)."""
 
 from __future__ import annotations
 
@@ -11,10 +12,6 @@ from typing import Any
 from coroboree.errors import CoroError
 from coroboree.robot.genome import ControllerSpec, GenotypeError, check_genes, decode_controller
 from coroboree.robot.morphology import MORPHOLOGIES, get_morphology
-from coroboree.store import schemas
-from coroboree.store.store import Store
-
-ROBOT_TABLE_KINDS = tuple(k.name for k in schemas.ROBOT_KINDS)
 
 
 @dataclass(frozen=True)
@@ -104,41 +101,3 @@ def load_robot_file(path: Path) -> Robot:
         )
     except GenotypeError as exc:
         raise CoroError(f"{path}: {exc}") from None
-
-
-def robots_in_store(store: Store, kinds: tuple[str, ...] = ROBOT_TABLE_KINDS) -> list[Robot]:
-    """Every robot in the store's robot tables (legacy imports and evolved selections)."""
-    out: dict[str, Robot] = {}
-    for kind in kinds:
-        for rec in store.iter_records(kind):
-            for row in store.read_table(rec, "robots").to_pylist():
-                r = robot_from_genes(
-                    row["robot_id"],
-                    row["morphology"],
-                    row["cpg_body"],
-                    row["filter"],
-                    row["origin"],
-                )
-                if r.robot_id in out and out[r.robot_id] != r:
-                    raise CoroError(
-                        f"robot id {r.robot_id!r} names two different genotypes in the store {store.root}"
-                    )
-                out[r.robot_id] = r
-    return sorted(out.values(), key=lambda r: (r.morphology != "quad", r.robot_id))
-
-
-def find_robot(store: Store, ref: str) -> Robot:
-    """A robot by id in the store, or from a genotype file path."""
-    path = Path(ref)
-    if path.suffix == ".json" or path.exists():
-        return load_robot_file(path)
-    robots = {r.robot_id: r for r in robots_in_store(store)}
-    if ref not in robots:
-        known = ", ".join(sorted(robots)[:6])
-        hint = (
-            f" (known: {known}, …)"
-            if robots
-            else " (the store has no robots: run 'coro import-legacy')"
-        )
-        raise CoroError(f"unknown robot {ref!r} in the store {store.root}{hint}")
-    return robots[ref]

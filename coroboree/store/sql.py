@@ -87,6 +87,18 @@ class ViewInfo:
     rows: int
     doc: str
 
+    def to_dict(self) -> dict[str, object]:
+        """The view as ``coro sql --schema --json`` lists it (columns as name and type)."""
+        return {
+            "view": self.name,
+            "jobs": self.jobs,
+            "rows": self.rows,
+            "holds": self.doc,
+            "columns": [
+                {"name": c, "type": t} for c, t in zip(self.columns, self.types, strict=True)
+            ],
+        }
+
 
 @dataclass
 class Found:

@@ -12,111 +12,61 @@ Layout under the store root (default ``./store``; ``--store DIR`` or
                                deletes them)
     tmp/                       staging folders of jobs being written
     checkpoints/<kind>/<key>/  checkpoints of a long job until it is done
-    state/<kind>.jsonl         the state record: what was verified, by os.stat (below)
+    state/<kind>.jsonl         the state record: what was verified, by os.stat
+                               (``coroboree.store.state``)
 
 A job is done only when its folder holds a ``done.json`` whose checksums
 match its tables. A job is staged in ``tmp/`` and moved into place with one
 ``os.replace`` of its folder, so a reader never sees half a job, and two
-writers of the same job cannot mix their files.
+writers of the same job cannot mix their files. This layout is known only in
+``coroboree.store``: everything else asks the :class:`Store` (``record``,
+``iter_records``, ``find_records``, ``status``).
 
-The state record (as dvc keeps one) spares status the sha256 of every table
-on every call. Each line of ``state/<kind>.jsonl`` says: job ``key`` was
-verified when its done.json, key.json and tables had these (size, mtime_ns,
-ctime_ns, inode), and the tables had these sha256. ``status`` and ``summary``
-trust a job whose files all still stat the same and hash only what changed;
-a truncated or rewritten table (size, mtime or ctime differ) is re-hashed and
-found corrupt. The trade-off: bytes changed in place with size and all
-timestamps unchanged (bit rot, raw writes) go unnoticed there; ``coro status
---verify`` re-hashes everything and ignores the record, and ``read_table``
-always checks the sha256, so no corrupt table is ever read. Lines are
-appended (one write of a self-checksummed line, safe with several writers);
-a torn, malformed or missing record only means hashing again, never an
-error, and a store that cannot be written to is still read.
+The pieces: ``keys`` (JobSpec and the key), ``record`` (JobRecord, StoreError),
+``files`` (hashes, signatures, atomic writes), ``writing`` (staging a job),
+``state`` (the state record),
+``explain`` (``coro why``); this module re-exports their names.
 """
 
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
 import os
-import secrets
 import shutil
-import socket
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from coroboree.seeds import key_seed
-from coroboree.store.schemas import JobKind, table_schema
+from coroboree.store import explain as _explain
+from coroboree.store.files import file_signature, replace_bytes, sha256_file, temp_name, write_json
+from coroboree.store.keys import SCHEMA_VERSION, JobSpec, canonical_json, job_spec
+from coroboree.store.record import JobRecord, StoreError, read_record
+from coroboree.store.schemas import table_schema
+from coroboree.store.state import STATE_COMPACT_LINES, StateRecords
+from coroboree.store.writing import new_stage, write_stage
 
-SCHEMA_VERSION = 1
 DEFAULT_STORE = "store"
 STORE_ENV = "CORO_STORE"
-STATE_COMPACT_LINES = 256  # rewrite a state record once it has this many lines and half are stale
 
-
-class StoreError(RuntimeError):
-    """A store entry that is missing, corrupt or inconsistent (message names the path)."""
-
-
-def canonical_json(value: Any) -> str:
-    """JSON with sorted keys and no whitespace: the form that is hashed."""
-    return json.dumps(
-        value, sort_keys=True, separators=(",", ":"), ensure_ascii=True, allow_nan=False
-    )
-
-
-def sha256_file(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
-@dataclass(frozen=True)
-class JobSpec:
-    """What a job computes: its kind, parameters and the keys of its input jobs.
-
-    ``version`` is the code version of this job kind: bump it when the
-    computation changes so old results are not reused. params must be plain
-    JSON (numbers, strings, lists, dicts).
-    """
-
-    kind: str
-    params: Mapping[str, Any]
-    inputs: Mapping[str, str] = field(default_factory=dict)
-    version: int = 1
-
-    def ingredients(self) -> dict[str, Any]:
-        return {
-            "kind": self.kind,
-            "params": dict(self.params),
-            "inputs": dict(self.inputs),
-            "code_version": self.version,
-            "schema_version": SCHEMA_VERSION,
-        }
-
-    @property
-    def key(self) -> str:
-        """sha256 of the canonical JSON of the ingredients."""
-        return hashlib.sha256(canonical_json(self.ingredients()).encode()).hexdigest()
-
-    def seed(self, salt: str = "") -> int:
-        """A 63-bit seed derived from the key (and an optional salt)."""
-        return key_seed(self.key, salt)
-
-
-def job_spec(
-    kind: JobKind, params: Mapping[str, Any], inputs: Mapping[str, str] | None = None
-) -> JobSpec:
-    """The spec of a job of a registered kind (its name and code version from the registry)."""
-    return JobSpec(kind.name, params, dict(inputs or {}), version=kind.version)
+__all__ = [
+    "DEFAULT_STORE",
+    "SCHEMA_VERSION",
+    "STATE_COMPACT_LINES",
+    "STORE_ENV",
+    "JobRecord",
+    "JobSpec",
+    "Store",
+    "StoreError",
+    "canonical_json",
+    "file_signature",
+    "job_spec",
+    "resolve_root",
+    "sha256_file",
+]
 
 
 def resolve_root(store: str | os.PathLike[str] | None) -> Path:
@@ -126,81 +76,12 @@ def resolve_root(store: str | os.PathLike[str] | None) -> Path:
     return Path(os.environ.get(STORE_ENV) or DEFAULT_STORE)
 
 
-def _temp_name(stem: str) -> str:
-    return f"{stem}.{socket.gethostname()}.{os.getpid()}.{secrets.token_hex(4)}"
-
-
-def _replace_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (a temp file beside it, then os.replace)."""
-    tmp = path.with_name(_temp_name("." + path.name))
-    tmp.write_text(text)
-    os.replace(tmp, path)
-
-
-def _write_json(path: Path, value: Any) -> None:
-    _replace_text(path, json.dumps(value, sort_keys=True, indent=1) + "\n")
-
-
-def file_signature(path: str | os.PathLike[str]) -> list[int]:
-    """[size, mtime_ns, ctime_ns, inode] of a file: what the state record compares."""
-    st = os.stat(path)
-    return [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
-
-
-def _state_line(entry: dict[str, Any]) -> str:
-    text = json.dumps(entry, sort_keys=True, separators=(",", ":"))
-    return f"{hashlib.sha256(text.encode()).hexdigest()[:16]} {text}\n"
-
-
-def _read_state(path: Path) -> tuple[dict[str, dict[str, Any]], dict[str, str], int]:
-    """The entries of a state record by key (the last valid line wins), their lines and how
-    many lines it has. Unreadable, torn or malformed lines are skipped."""
-    try:
-        data = path.read_bytes()
-    except OSError:
-        return {}, {}, 0
-    entries: dict[str, dict[str, Any]] = {}
-    lines: dict[str, str] = {}
-    *complete, tail = data.split(b"\n")  # a tail without its newline is torn
-    for raw in complete:
-        check, _, body = raw.partition(b" ")
-        if hashlib.sha256(body).hexdigest()[:16].encode() != check:
-            continue
-        try:
-            entry = json.loads(body)
-        except ValueError:  # UnicodeDecodeError included
-            continue
-        if isinstance(entry, dict) and isinstance(entry.get("key"), str):
-            entries[entry["key"]] = entry
-            lines[entry["key"]] = raw.decode() + "\n"
-    return entries, lines, len(complete) + bool(tail)
-
-
-@dataclass(frozen=True)
-class JobRecord:
-    """A finished job as found in the store."""
-
-    kind: str
-    key: str
-    path: Path
-    ingredients: dict[str, Any]
-    done: dict[str, Any]
-
-    @property
-    def params(self) -> dict[str, Any]:
-        return self.ingredients["params"]
-
-    @property
-    def tables(self) -> list[str]:
-        return sorted(self.done["tables"])
-
-
 class Store:
     """A store root on disk. Creating it creates nothing until the first write."""
 
     def __init__(self, root: str | os.PathLike[str] | None = None) -> None:
         self.root = resolve_root(root)
-        self._states: dict[str, dict[str, dict[str, Any]]] = {}  # state records read, by kind
+        self._states = StateRecords(self.root)
 
     # Paths -------------------------------------------------------------
     def job_dir(self, kind: str, key: str) -> Path:
@@ -214,8 +95,8 @@ class Store:
         return self.root / "failed" / kind / f"{key}.json"
 
     def state_path(self, kind: str) -> Path:
-        """The state record of ``kind`` (see the module docstring)."""
-        return self.root / "state" / f"{kind}.jsonl"
+        """The state record of ``kind`` (``coroboree.store.state``)."""
+        return self._states.path(kind)
 
     def checkpoint_dir(self, kind: str, key: str) -> Path:
         """Where a long job keeps its checkpoints until it is done."""
@@ -226,9 +107,7 @@ class Store:
         folder = self.checkpoint_dir(kind, key)
         folder.mkdir(parents=True, exist_ok=True)
         path = folder / name
-        tmp = path.with_name(_temp_name("." + name))
-        tmp.write_bytes(data)
-        os.replace(tmp, path)
+        replace_bytes(path, data)
         return path
 
     def clear_checkpoints(self, kind: str, key: str) -> None:
@@ -236,18 +115,7 @@ class Store:
 
     # Reading -----------------------------------------------------------
     def _load_record(self, kind: str, key: str) -> JobRecord | None:
-        path = self.job_dir(kind, key)
-        done_path = path / "done.json"
-        if not done_path.exists():
-            return None
-        try:
-            done = json.loads(done_path.read_text())
-            ingredients = json.loads((path / "key.json").read_text())
-        except (OSError, ValueError) as exc:
-            raise StoreError(f"corrupt job record in {path}: {exc}") from None
-        if done.get("key") != key or ingredients.get("kind") != kind:
-            raise StoreError(f"job record in {path} does not match its key")
-        return JobRecord(kind=kind, key=key, path=path, ingredients=ingredients, done=done)
+        return read_record(self.job_dir(kind, key), kind, key)
 
     def record(self, kind: str, key: str) -> JobRecord | None:
         """The done job ``key`` of ``kind``, or None if it is not done."""
@@ -290,60 +158,23 @@ class Store:
         for name in rec.done["tables"]:
             self._check_table(rec, name)
 
+    # The state record (coroboree.store.state) ------------------------------------
     def _state(self, kind: str) -> dict[str, dict[str, Any]]:
         """The state record of ``kind`` by key, read once per Store (compacted when stale)."""
-        entries = self._states.get(kind)
-        if entries is None:
-            path = self.state_path(kind)
-            entries, lines, n_lines = _read_state(path)
-            if n_lines >= STATE_COMPACT_LINES and n_lines > 2 * len(entries):
-                # lines another writer appends meanwhile may be lost: they are hashed again
-                with contextlib.suppress(OSError):
-                    _replace_text(path, "".join(lines.values()))
-            self._states[kind] = entries
-        return entries
+        return self._states.entries(kind)
 
     def _record_state(self, kind: str, entry: dict[str, Any]) -> None:
         """Append one verified job to the state record (a read-only store just skips it)."""
-        path = self.state_path(kind)
-        flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT
-        try:
-            try:
-                fd = os.open(path, flags, 0o644)
-            except FileNotFoundError:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                fd = os.open(path, flags, 0o644)
-            try:
-                os.write(fd, _state_line(entry).encode())
-            finally:
-                os.close(fd)
-        except OSError:
-            return
-        self._state(kind)[entry["key"]] = entry
+        self._states.append(kind, entry)
 
     def _forget_state(self, kind: str, key: str) -> None:
         """Drop job ``key``'s entry (by appending an empty one), if it has one."""
-        if self._state(kind).get(key, {}).get("tables"):
-            self._record_state(kind, {"key": key})
+        self._states.forget(kind, key)
 
     def _state_holds(self, kind: str, key: str) -> bool:
         """Whether the state record says job ``key`` was verified and all its files stat the
         same as then."""
-        entry = self._state(kind).get(key)
-        if entry is None:
-            return False
-        folder = self._job_folder(kind, key)  # str paths: pathlib costs more than the stat
-        try:
-            if file_signature(f"{folder}/done.json") != entry["done"]:
-                return False
-            if file_signature(f"{folder}/key.json") != entry["ingredients"]:
-                return False
-            return all(
-                file_signature(f"{folder}/{name}.parquet") == state[:4]
-                for name, state in entry["tables"].items()
-            )
-        except (OSError, KeyError, TypeError, AttributeError):
-            return False
+        return self._states.holds(kind, key, self._job_folder(kind, key))
 
     def usable(self, kind: str, key: str, verify: bool = False) -> bool:
         """Whether job folder ``kind/key`` is done and passes its checks.
@@ -437,6 +268,18 @@ class Store:
             return []
         return sorted(p for p in base.glob(f"*/{key[:2]}/{key}*") if p.is_dir())
 
+    def find_records(self, prefix: str, kind: str | None = None) -> list[JobRecord]:
+        """The done jobs whose key starts with ``prefix`` (at least 2 characters), of ``kind``
+        only when it is given, in (kind, key) order; StoreError for a corrupt done-record."""
+        found = []
+        for path in self.find_key(prefix):
+            job_kind = path.parent.parent.name
+            if kind is None or job_kind == kind:
+                rec = self.record(job_kind, path.name)
+                if rec is not None:
+                    found.append(rec)
+        return found
+
     # Writing -----------------------------------------------------------
     def write_job(
         self,
@@ -451,36 +294,9 @@ class Store:
         """
         key = spec.key
         final = self.job_dir(spec.kind, key)
-        stage_root = self.root / "tmp"
-        stage_root.mkdir(parents=True, exist_ok=True)
-        stage = stage_root / _temp_name(key)
-        stage.mkdir()
+        stage = new_stage(self.root / "tmp", key)
         try:
-            (stage / "key.json").write_text(
-                json.dumps(spec.ingredients(), sort_keys=True, indent=1) + "\n"
-            )
-            metas, states = {}, {}
-            for name, table in tables.items():
-                path = stage / f"{name}.parquet"
-                pq.write_table(table, path)
-                sig = file_signature(path)
-                metas[name] = {"sha256": sha256_file(path), "bytes": sig[0], "rows": table.num_rows}
-                states[name] = [*sig, metas[name]["sha256"]]
-            done = {
-                "key": key,
-                "kind": spec.kind,
-                "tables": metas,
-                "info": dict(info or {}),
-                "host": socket.gethostname(),
-                "pid": os.getpid(),
-            }
-            _write_json(stage / "done.json", done)
-            state = {  # the files keep inode and timestamps when the folder is moved
-                "key": key,
-                "done": file_signature(stage / "done.json"),
-                "ingredients": file_signature(stage / "key.json"),
-                "tables": states,
-            }
+            state = write_stage(stage, spec, tables, info)
             final.parent.mkdir(parents=True, exist_ok=True)
             if final.exists():
                 existing = self._usable(spec.kind, key)
@@ -514,7 +330,7 @@ class Store:
 
     def _quarantine(self, path: Path) -> Path:
         rel = path.relative_to(self.root)
-        dest = self.root / "quarantine" / rel.parent / _temp_name(path.name)
+        dest = self.root / "quarantine" / rel.parent / temp_name(path.name)
         dest.parent.mkdir(parents=True, exist_ok=True)
         os.replace(path, dest)
         return dest
@@ -523,7 +339,7 @@ class Store:
         """Record that ``spec`` raised ``error``; it stays not done."""
         path = self.failed_path(spec.kind, spec.key)
         path.parent.mkdir(parents=True, exist_ok=True)
-        _write_json(path, {"key": spec.key, "ingredients": spec.ingredients(), "error": error})
+        write_json(path, {"key": spec.key, "ingredients": spec.ingredients(), "error": error})
         return path
 
     def clear_failure(self, spec: JobSpec) -> None:
@@ -584,37 +400,4 @@ class Store:
         One entry per job folder (kind, key, path, ingredients, status and, for a
         done job, its tables and info) and per recorded failure.
         """
-        out = []
-        for path in self.find_key(prefix):
-            kind = path.parent.parent.name
-            entry: dict[str, Any] = {"kind": kind, "key": path.name, "path": str(path)}
-            try:
-                entry["ingredients"] = json.loads((path / "key.json").read_text())
-            except (OSError, ValueError) as exc:
-                entry["ingredients"] = f"unreadable key.json: {exc}"
-            status = "done"
-            try:
-                rec = self.record(kind, path.name)
-                if rec is None:
-                    status = "corrupt (no done-record)"
-                else:
-                    self.verify(rec)
-                    entry["tables"] = rec.done["tables"]
-                    entry["info"] = rec.done.get("info", {})
-            except StoreError as exc:
-                status = f"corrupt ({exc})"
-            entry["status"] = status
-            out.append(entry)
-        for kind in self.kinds():
-            for rec in self.failures(kind):
-                if str(rec.get("key", "")).startswith(prefix):
-                    out.append(
-                        {
-                            "kind": kind,
-                            "key": rec["key"],
-                            "status": "failed",
-                            "error": rec.get("error", ""),
-                            "ingredients": rec.get("ingredients"),
-                        }
-                    )
-        return out
+        return _explain.explain(self, prefix)

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from coroboree.api import import_legacy
-from coroboree.report.build import build_report
+from coroboree.api import build_report, import_legacy
 from coroboree.store.store import Store
 from tests.unit.test_report import check_report
 

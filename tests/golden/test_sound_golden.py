@@ -10,7 +10,9 @@ import pytest
 
 from coroboree import api
 from coroboree.config import RunnerConfig, load_config
+from coroboree.pipeline import plan
 from coroboree.pipeline.freerun import load_free
+from coroboree.pipeline.robotsets import find_robot
 from coroboree.store import schemas
 from coroboree.store.store import Store
 from tests.conftest import REPO
@@ -51,8 +53,6 @@ def test_a_study_robot_learns_from_the_120_bpm_loop(tmp_path, cfg):
     (pair,) = st.iter_records(schemas.PAIR.name)
     assert pair.params["teacher_source"] == "sound"
     assert pair.params["stage_seed"] is not None  # the study's per-pair stage seeds
-    assert st.status(api.plan.free_specs(cfg, [api._robot(cfg, st, "quad_01")])["quad_01"]) == (
-        "done"
-    )
+    assert st.status(plan.free_specs(cfg, [find_robot(st, "quad_01")])["quad_01"]) == ("done")
     # the learner entrains to the beat in the sync stage (0.48 s: the authors' convention)
     assert abs(row["sync_period"] - 0.5) <= 0.03

@@ -7,12 +7,8 @@ import pytest
 
 from coroboree.errors import ConfigError
 from coroboree.method.calibration import DEFAULT_WEIGHTS, RobotRun, evaluate, period_ok
-from coroboree.pipeline.calibration import (
-    calibrated_toml,
-    decode,
-    searched,
-    start_point,
-)
+from coroboree.pipeline.calibration_problem import decode, searched, start_point
+from coroboree.pipeline.calibration_run import calibrated_toml
 from coroboree.robot.bodies.registry import body_params, overrides_from
 from coroboree.study.legacy import StudyFreeRuns
 
@@ -142,3 +138,21 @@ def test_cmaes_resumes_from_a_checkpoint_bit_for_bit():
     np.testing.assert_array_equal(resumed.X, full.X)
     np.testing.assert_array_equal(resumed.objectives, full.objectives)
     assert full.X.dtype == np.float64 and -full.objectives.max() < 0.05
+
+
+def test_calibration_target(tmp_path):
+    """``coro calibrate``'s --write default: the file bodies_from names, else calibrated.toml,
+    beside the config; an explicit --write wins."""
+    import dataclasses
+    from pathlib import Path
+
+    from coroboree import api
+    from coroboree.config import ExperimentConfig
+
+    config = tmp_path / "sub" / "study.toml"
+    cfg = dataclasses.replace(ExperimentConfig(), bodies_from="calibrated-fast.toml")
+    assert api.calibration_target(cfg, config, None) == tmp_path / "sub" / "calibrated-fast.toml"
+    for own in ("", "default"):
+        cfg = dataclasses.replace(ExperimentConfig(), bodies_from=own)
+        assert api.calibration_target(cfg, config, None) == tmp_path / "sub" / "calibrated.toml"
+    assert api.calibration_target(cfg, config, Path("x.toml")) == Path("x.toml")

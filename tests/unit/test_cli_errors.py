@@ -153,6 +153,10 @@ def test_sim_prints_the_summary(robots, tmp_path):
         (["pairs", "configs/quick.toml", "--workers", "0"], "--workers must be in [1, ∞)"),
         (["bench", "pairs", "--pairs", "0"], "--pairs must be in [1, ∞)"),
         (["bench", "bodies", "--seconds", "nan"], "--seconds must be a finite number"),
+        (["bench", "physics", "--seconds", "nan"], "--seconds must be a finite number"),
+        (["bench", "--seconds", "-1"], "--seconds must be in (0, ∞)"),
+        (["bench", "--pairs", "0", "pairs"], "--pairs must be in [1, ∞)"),
+        (["bench", "frobnicate"], "unknown benchmark 'frobnicate'"),
     ],
 )
 def test_numbers_that_are_not_numbers_are_refused_before_any_work(tmp_path, args, needle):

@@ -57,7 +57,7 @@ def test_missing_file(tmp_path):
 def test_the_evolution_work_of_a_config_counts_every_episode_frame():
     """coro bench evolve projects from these frames: 10-frame stages, counted by hand."""
     from coroboree.config import EvolutionConfig, FilterEvolutionConfig
-    from coroboree.pipeline.bench import evolution_frames
+    from coroboree.pipeline.bench_evolution import evolution_frames
 
     evo = EvolutionConfig(
         runs=1, population=2, generations=3, evaluations=1, final_evaluations=2, stage_seconds=0.15
@@ -69,3 +69,24 @@ def test_the_evolution_work_of_a_config_counts_every_episode_frame():
         "filters": 1 * 4 * 2 * 1 * (3 + 1) * 10,
     }
     assert sum(evolution_frames(evo, filt, morphologies=2).values()) == 2 * (180 + 120 + 320)
+
+
+def test_the_evolution_sections_load_into_the_algorithms_own_settings(tmp_path):
+    """[evolution] and [filter_evolution] are method.evolution.settings' dataclasses, which the
+    config re-exports; the science imports them without the config."""
+    from coroboree import config
+    from coroboree.method.evolution import settings
+
+    assert config.EvolutionConfig is settings.EvolutionConfig
+    assert config.FilterEvolutionConfig is settings.FilterEvolutionConfig
+    path = tmp_path / "evo.toml"
+    path.write_text(
+        "[evolution]\nruns = 2\npopulation = 200\nlateral = 'published'\n"
+        "[filter_evolution]\nratios = [1.0, 2.0]\nseconds = 12\n"
+    )
+    cfg = load_config(path)
+    assert cfg.evolution == settings.EvolutionConfig(runs=2, population=200, lateral="published")
+    assert cfg.filter_evolution == settings.FilterEvolutionConfig(ratios=(1.0, 2.0), seconds=12.0)
+    path.write_text("[evolution]\npopulation = 10\n")
+    with pytest.raises(ConfigError, match="evolution.population: 10 is smaller than the 165"):
+        load_config(path)

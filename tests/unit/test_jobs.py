@@ -110,3 +110,31 @@ def test_a_lost_worker_is_told_from_a_failed_job():
     except RuntimeError as outer:
         assert worker_lost(outer)
     assert not worker_lost(ValueError("a job's own error"))
+
+
+def test_must_succeed_names_the_first_failure():
+    from coroboree.pipeline.jobs import RunReport, must_succeed
+
+    ok = RunReport(2, 1, 1, (), (), desc="evolve")
+    assert must_succeed(ok) is ok
+    bad = RunReport(2, 0, 2, (("a", "0123456789abcdef", "ValueError: x"),), (), desc="evolve")
+    with pytest.raises(CoroError, match="^evolve job 0123456789ab failed: ValueError: x$"):
+        must_succeed(bad)
+
+
+def test_run_result_lists_its_reports_in_order():
+    """``coro run`` reports the failures of the free runs, then per Γ the pairs and traces."""
+    from pathlib import Path
+
+    from coroboree.api import PairsResult, RunResult, SweepResult
+    from coroboree.pipeline.jobs import RunReport
+
+    def rep(failed: int = 0) -> RunReport:
+        return RunReport(1, 0, 1, (("x", "k" * 12, "boom"),) * failed, ())
+
+    free = type("Free", (), {"report": rep()})()
+    sweeps = (SweepResult(5.0, rep(), "key", rep(1)), SweepResult(10.0, rep(), None, None))
+    res = RunResult((), PairsResult(free, sweeps), Path("r"), [])
+    assert [what for what, _ in res.reports()] == ["free run", "pair", "trace", "pair"]
+    assert [r for _, r in res.reports()][2] is sweeps[0].traces
+    assert not res.ok

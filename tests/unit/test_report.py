@@ -11,10 +11,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from coroboree.api import build_report
 from coroboree.method import analysis
 from coroboree.pipeline.pairs import pair_trace_table
 from coroboree.report import figures
-from coroboree.report.build import build_report
 from coroboree.report.labels import fmt_stat
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store

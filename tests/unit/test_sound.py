@@ -188,7 +188,7 @@ def test_learn_from_a_wav_stores_a_sound_pair(tmp_path, robots):
 
 
 def test_sound_sweep_report_and_sonified_pair(tmp_path, short_cfg, robots):
-    from coroboree.report.build import build_report
+    from coroboree.api import build_report
 
     folder = tmp_path / "wavs"
     folder.mkdir()
@@ -290,3 +290,19 @@ def test_errors_are_one_line_and_store_nothing(tmp_path, store_dir, robots):
 def test_listen_settings_refuse_nonsense():
     with pytest.raises(CoroError, match="positive"):
         sound.ListenSettings(impulse=-1.0)
+
+
+def test_a_failing_learn_pair_leaves_its_failed_record(tmp_path, short_cfg, robots, monkeypatch):
+    """`coro learn` runs its pair job through the job runner: a failure is recorded."""
+    from coroboree.pipeline import pairs
+
+    def broken(spec, store):
+        raise RuntimeError("the simulation broke")
+
+    monkeypatch.setattr(pairs, "simulate_pair", broken)
+    st = Store(tmp_path / "store")
+    with pytest.raises(CoroError, match="the simulation broke"):
+        api.learn_pair(short_cfg, st, str(robots[0]), str(robots[1]), 10.0)
+    failed = st.failures(schemas.PAIR.name)
+    assert len(failed) == 1 and "the simulation broke" in failed[0]["error"]
+    assert not list(st.iter_records(schemas.PAIR.name))

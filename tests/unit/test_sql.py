@@ -228,3 +228,21 @@ def test_cli_errors_are_one_line(store, args, needle):
 def test_cli_missing_store(tmp_path):
     r = _coro("--store", str(tmp_path / "nowhere"), "SELECT 1")
     assert r.exit_code == 1 and "does not exist" in r.stderr
+
+
+def test_api_entry_points(store, tmp_path):
+    """``api.sql_query`` / ``api.sql_schema``: what the command prints, and the store check."""
+    from coroboree import api
+
+    left_out: list[str] = []
+    table = api.sql_query(store, "SELECT count(*) AS n FROM pair_rows", left_out)
+    assert table.column("n").to_pylist() == [3]
+    assert left_out == []
+    infos = api.sql_schema(store)
+    assert infos == store_sql.schema(store)
+    assert infos[0].to_dict()["view"] == "jobs"
+    missing = Store(tmp_path / "nowhere")
+    for call in (lambda: api.sql_query(missing, "SELECT 1"), lambda: api.sql_schema(missing)):
+        with pytest.raises(CoroError, match=f"^the store {missing.root} does not exist$"):
+            call()
+    assert api.existing_store(store) is store

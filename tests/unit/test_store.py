@@ -109,3 +109,31 @@ def test_store_root_from_env(tmp_path, monkeypatch):
     monkeypatch.setenv("CORO_STORE", str(tmp_path / "env"))
     assert Store().root == tmp_path / "env"
     assert Store(tmp_path / "arg").root == tmp_path / "arg"
+
+
+def test_find_records_by_key_prefix_and_kind(tmp_path):
+    st = Store(tmp_path)
+    a, b = JobSpec("demo", {"x": 1}), JobSpec("other", {"x": 1})
+    ra, rb = st.write_job(a, {"t": _table()}), st.write_job(b, {"t": _table()})
+    assert [r.key for r in st.find_records(a.key[:6])] == [a.key]
+    assert [(r.kind, r.key) for r in st.find_records(a.key[:6], kind="demo")] == [("demo", a.key)]
+    assert st.find_records(a.key[:6], kind="other") == []
+    both = st.find_records("")  # under 2 characters: no lookup, as find_key
+    assert both == []
+    found = {r.kind: r for r in st.find_records(a.key[:2]) + st.find_records(b.key[:2])}
+    assert found["demo"] == ra and found["other"] == rb
+    # a folder without its done-record is no record; a corrupt done-record is a StoreError
+    (ra.path / "done.json").unlink()
+    assert st.find_records(a.key, kind="demo") == []
+    (rb.path / "done.json").write_text("{")
+    with pytest.raises(StoreError):
+        st.find_records(b.key)
+
+
+def test_a_failed_write_leaves_no_staging_folder(tmp_path):
+    st = Store(tmp_path)
+    bad = pa.table({"a": [1]})
+    with pytest.raises(AttributeError):  # pyarrow cannot write a non-table
+        st.write_job(JobSpec("demo", {"x": 1}), {"t": bad, "u": object()})  # type: ignore[dict-item]
+    assert list((tmp_path / "tmp").iterdir()) == []
+    assert st.find_records(JobSpec("demo", {"x": 1}).key) == []

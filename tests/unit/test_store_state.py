@@ -11,6 +11,7 @@ import pyarrow as pa
 import pytest
 
 import coroboree.store.store as store_module
+from coroboree.store.state import state_line
 from coroboree.store.store import STATE_COMPACT_LINES, JobSpec, Store, StoreError, file_signature
 from tests.conftest import coro
 
@@ -170,7 +171,7 @@ def test_malformed_entries_with_a_valid_checksum_are_ignored(tmp_path, hashes):
         {"key": SPEC.key, "done": None, "ingredients": {}, "tables": {"t": "zz"}},
         {"key": SPEC.key},
     ):
-        path.write_text(store_module._state_line(entry))
+        path.write_text(state_line(entry))
         hashes.clear()
         assert Store(tmp_path).status(SPEC) == "done" and len(hashes) == 1
 

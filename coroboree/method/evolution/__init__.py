@@ -1,7 +1,9 @@
 """Locomotion and filter evolution with NSGA-III (METHOD §4–5).
 
-- ``problems``: the evaluation tasks and pymoo problems that hand them to an
-  injected runner;
+- ``settings``: the two evolutions' settings (``EvolutionConfig``,
+  ``FilterEvolutionConfig``; the config loads its TOML sections into them);
+- ``locomotion``: the locomotion task and its evaluation (F1–F4);
+- ``problems``: the pymoo problems that hand tasks to an injected runner;
 - ``operators``: the algorithm (NSGA-III, two-point crossover, uniform
   integer mutation) and the termination;
 - ``driver``: :class:`~coroboree.method.evolution.driver.EvolutionRun`, ask/tell with a

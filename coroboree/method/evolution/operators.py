@@ -20,8 +20,8 @@ from pymoo.operators.sampling.rnd import IntegerRandomSampling
 from pymoo.termination.max_gen import MaximumGenerationTermination
 from pymoo.util.ref_dirs import get_reference_directions
 
-from coroboree.config import EvolutionConfig, FilterEvolutionConfig
 from coroboree.method.evolution.problems import GENE_HIGH, GENE_LOW
+from coroboree.method.evolution.settings import EvolutionConfig, FilterEvolutionConfig
 
 
 class UniformIntegerMutation(Mutation):

@@ -1,7 +1,7 @@
-"""What evolution evaluates: task dataclasses, their evaluation functions, and the pymoo problems.
+"""The pymoo problems of evolution: genotype batches become tasks for an injected runner.
 
 An evaluation is a plain, picklable, module-level function of one frozen task
-dataclass (``evaluate_locomotion`` here, ``entrainment.evaluate_entrainment``).
+dataclass (``locomotion.evaluate_locomotion``, ``entrainment.evaluate_entrainment``).
 A problem turns a batch of genotypes into tasks and hands them to an injected
 *runner* ``runner(fn, tasks) -> [fn(task) for task in tasks]`` (in order; the
 parallel one is ``pipeline.jobs.ordered_runner``).
@@ -14,24 +14,27 @@ seed and its place in the run — never on time, process or chunking.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from typing import Any, TypeVar
 
 import numpy as np
 from pymoo.core.problem import Problem
 
-from coroboree.config import EvolutionConfig, FilterEvolutionConfig
 from coroboree.method.entrainment import EntrainmentTask, evaluate_entrainment
+from coroboree.method.evolution.locomotion import (
+    EVOLUTION_RAMP_FRAMES,
+    STAGE_FRAMES,
+    STAGE_SECONDS,
+    WORST_LOCOMOTION,
+    LocomotionTask,
+    evaluate_locomotion,
+)
+from coroboree.method.evolution.settings import EvolutionConfig, FilterEvolutionConfig
 from coroboree.robot.control.params import seconds_to_frames
 from coroboree.robot.morphology import get_morphology
 from coroboree.seeds import derive_seed
 
 GENE_LOW = 1  # genes are initialised and mutated within 1..10 (METHOD §1)
 GENE_HIGH = 10
-WORST_LOCOMOTION = -1e6  # every objective of a genotype whose simulation failed
-STAGE_SECONDS = 10.0  # one evolution stage (METHOD §0)
-STAGE_FRAMES = seconds_to_frames(STAGE_SECONDS)  # 667 frames
-EVOLUTION_RAMP_FRAMES = 20
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -41,68 +44,6 @@ Runner = Callable[[Callable[[T], R], Sequence[T]], list[R]]
 def sequential_runner(fn: Callable[[T], R], tasks: Sequence[T]) -> list[R]:
     """Run ``fn(task)`` for each task in this process, in order."""
     return [fn(task) for task in tasks]
-
-
-# --------------------------------------------------------------------------- locomotion
-
-
-@dataclass(frozen=True)
-class LocomotionTask:
-    """One locomotion evaluation: a CPG+body genotype, one episode per seed.
-
-    stage_frames: frames per stage (three stages, 15 ms frames); ramp_frames:
-    the joint ramp; body: the body parameters (None: the morphology's
-    default); lateral: the sideways-penalty rule of ``objectives``.
-    """
-
-    morphology: str
-    genes: tuple[int, ...]
-    seeds: tuple[int, ...]
-    stage_frames: int = STAGE_FRAMES
-    ramp_frames: int = EVOLUTION_RAMP_FRAMES
-    body: Any = None
-    lateral: str = "paper"
-
-
-def evaluate_locomotion(task: LocomotionTask) -> np.ndarray:
-    """F1–F4 (maximised) of a CPG+body genotype: the per-objective median over the task's seeds.
-
-    Each seed runs one episode of 3·stage_frames frames with the three-stage
-    drive/direction schedule of ``objectives.evaluation_schedule``, no filter.
-    A simulation that goes unstable (``SimulationError``) or any non-finite
-    objective in *any* of the seeds gives every objective ``WORST_LOCOMOTION``
-    (−1e6): physics failure is not noise to be averaged away by the median,
-    and the generation goes on.
-    """
-    from coroboree.method.objectives import evaluation_schedule, objectives
-    from coroboree.robot.robot import assemble, genotype_robot
-    from coroboree.robot.sim import episode
-
-    if not task.seeds:
-        raise ValueError("evaluate_locomotion needs at least one seed")
-    worst = np.full(4, WORST_LOCOMOTION)
-    ctl, body = assemble(genotype_robot(task.morphology, task.genes), task.body)
-    schedule = evaluation_schedule(task.morphology, task.stage_frames)
-    values = []
-    for seed in task.seeds:
-        try:
-            traj = episode.run_episode(
-                ctl,
-                body,
-                3 * task.stage_frames,
-                seed=int(seed),
-                drive=schedule.drive,
-                direction=schedule.direction,
-                ramp_frames=task.ramp_frames,
-                label=f"{task.morphology} genotype",
-            )
-        except episode.SimulationError:
-            return worst
-        f = objectives(traj, schedule.bounds, task.lateral)
-        if not np.all(np.isfinite(f)):
-            return worst
-        values.append(f)
-    return np.median(np.array(values), axis=0)
 
 
 # --------------------------------------------------------------------------- problems
@@ -401,3 +342,24 @@ def reevaluate_locomotion(
     ]
     out = problem.runner(evaluate_locomotion, tasks)
     return np.array(out, dtype=np.float64).reshape(len(tasks), 4)
+
+
+__all__ = [
+    "EVOLUTION_RAMP_FRAMES",
+    "GENE_HIGH",
+    "GENE_LOW",
+    "STAGE_FRAMES",
+    "STAGE_SECONDS",
+    "WORST_LOCOMOTION",
+    "BatchProblem",
+    "EntrainmentProblem",
+    "LocomotionProblem",
+    "LocomotionTask",
+    "Runner",
+    "entrainment_problem",
+    "evaluate_locomotion",
+    "genes_of",
+    "locomotion_problem",
+    "reevaluate_locomotion",
+    "sequential_runner",
+]

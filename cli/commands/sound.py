@@ -1,10 +1,64 @@
-"""Printing for the sound commands (``coro listen``, ``coro sonify``, ``coro pairs --teachers-wav``)."""
+"""Sound: rhythms from sound files, steps as sound (``coro listen``, ``coro sonify``), and what
+``coro pairs --teachers-wav`` prints."""
 
 from __future__ import annotations
 
-from typing import Any
+from pathlib import Path
+from typing import Annotated, Any
 
-from coroboree.cli.format import echo, free_tables, report_failures
+import typer
+from coroboree.cli.app import ConfigOpt, ImpulseOpt, Options, command
+from coroboree.cli.output import echo, free_tables, report_failures
+
+
+@command("listen")
+def listen(
+    opts: Options,
+    wav: Annotated[Path, typer.Argument(help="A sound file (WAV).", metavar="FILE.wav")],
+    plot: Annotated[
+        Path | None,
+        typer.Option("--plot", help="Write the waveform, onsets and impulse train to this PNG."),
+    ] = None,
+    config: ConfigOpt = None,
+    impulse: ImpulseOpt = None,
+) -> None:
+    """A sound's onsets (librosa) as a teacher signal on the 15 ms frames: its period and stability, stored as a sound job."""
+    from coroboree import api
+
+    cfg, st = opts.config(config) if config is not None else (None, opts.open_store())
+    h = api.listen(cfg, st, wav, impulse)
+    heard(h)
+    if plot is not None:
+        from coroboree.report.soundplot import plot_heard
+
+        plot_heard(h, plot)
+        echo(f"plot: {plot}")
+
+
+@command("sonify")
+def sonify(
+    opts: Options,
+    ref: Annotated[
+        str,
+        typer.Argument(
+            help="A robot id (its free run) or a pair job's key (at least 6 characters).",
+            metavar="ROBOT|PAIR-KEY",
+        ),
+    ],
+    out: Annotated[Path, typer.Option("--out", help="The WAV to write (44.1 kHz, stereo).")],
+    stage: Annotated[
+        str,
+        typer.Option(
+            "--stage", help="For a pair: the learner's free, sync or learned stage (right channel)."
+        ),
+    ] = "free",
+    config: ConfigOpt = None,
+) -> None:
+    """Step events as sound: a short hit per step, one pitch per foot; a pair's teacher on the left, its learner on the right."""
+    from coroboree import api
+
+    cfg, st = opts.config(config)
+    sonified(api.sonify(cfg, st, ref, out, stage))
 
 
 def heard(h: Any) -> None:
@@ -26,12 +80,16 @@ def heard(h: Any) -> None:
     echo(f"  stability          {s['stability']:.4f}")
 
 
+def sonified(res: Any) -> None:
+    """A WAV written by ``coro sonify``."""
+    echo(f"{res.path}: {res.seconds:.1f} s, 44.1 kHz stereo")
+    echo(f"  left   {res.left}: {res.left_events} step events")
+    echo(f"  right  {res.right}: {res.right_events} step events")
+
+
 def sound_pairs(store: Any, res: Any) -> bool:
     """What ``coro pairs --teachers-wav`` did, and per Γ and sound its outcomes; False when a
     job failed."""
-    from coroboree.pipeline.sound import load_sound_sweep, sound_outcomes
-    from coroboree.store import schemas
-
     free_tables(res.free)
     ok = not report_failures(res.free.report, "free run")
     echo(f"sounds: {', '.join(f'{h.teacher_id} ({h.spec.key[:12]})' for h in res.sounds)}")
@@ -44,10 +102,8 @@ def sound_pairs(store: Any, res: Any) -> bool:
             f"Γ={s.gamma:g}: {rep.total} pairs, {rep.already_done} already done, {rep.ran} run, "
             f"{len(rep.failed)} failed; {state}"
         )
-        if s.sweep_key is None:
-            continue
-        pairs, sounds = load_sound_sweep(store, store.record(schemas.SOUND_SWEEP.name, s.sweep_key))
-        outcome_table(sound_outcomes(pairs, sounds))
+        if s.outcomes is not None:
+            outcome_table(s.outcomes)
     return ok
 
 
@@ -64,10 +120,3 @@ def outcome_table(df: Any) -> None:
             f"{r.median_sync_ratio:>11.2f} {r.median_sync_stability:>10.3f} "
             f"{r.median_learn_stability:>13.3f}"
         )
-
-
-def sonified(res: Any) -> None:
-    """A WAV written by ``coro sonify``."""
-    echo(f"{res.path}: {res.seconds:.1f} s, 44.1 kHz stereo")
-    echo(f"  left   {res.left}: {res.left_events} step events")
-    echo(f"  right  {res.right}: {res.right_events} step events")

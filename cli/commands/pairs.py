@@ -1,0 +1,78 @@
+"""Free runs and pair sweeps: ``coro record-free``, ``coro pairs``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from coroboree.cli.app import ConfigArg, ImpulseOpt, Options, RobotsOpt, command
+from coroboree.cli.output import free_tables, pairs_outcome, report_failures
+from coroboree.cli.progress import TqdmProgress
+
+
+@command("record-free", runner=True)
+def record_free(opts: Options, config: ConfigArg, robots: RobotsOpt = None) -> None:
+    """Each robot's free run: its teacher signal, period, stability and mean input (foot-draggers flagged)."""
+    from coroboree import api
+
+    cfg, st = opts.config(config)
+    res = api.record_free(cfg, st, robots, TqdmProgress())
+    free_tables(res)
+    if report_failures(res.report, "free run"):
+        raise typer.Exit(1)
+
+
+@command("pairs", runner=True)
+def pairs(
+    opts: Options,
+    config: ConfigArg,
+    gamma: Annotated[
+        str | None,
+        typer.Option("--gamma", help="Γ values in 1/s, comma-separated (default: the config's)."),
+    ] = None,
+    robots: RobotsOpt = None,
+    resume: Annotated[
+        bool, typer.Option("--resume", help="Also retry pairs that failed before.")
+    ] = False,
+    teachers_wav: Annotated[
+        Path | None,
+        typer.Option(
+            "--teachers-wav",
+            help="Instead of the robots as teachers: every WAV in this folder teaches every learner of the robot set (one sound sweep per Γ).",
+        ),
+    ] = None,
+    impulse: ImpulseOpt = None,
+) -> None:
+    """Every teacher x learner pair through the learning protocol, one job per pair; done pairs are skipped."""
+    from coroboree import api
+
+    cfg, st = opts.config(config)
+    gammas = parse_gammas(gamma)
+    if teachers_wav is not None:
+        from coroboree.cli.commands.sound import sound_pairs
+
+        res = api.run_sound_pairs(
+            cfg, st, teachers_wav, gammas, robots, resume, impulse, TqdmProgress()
+        )
+        if not sound_pairs(st, res):
+            raise typer.Exit(1)
+        return
+    result = api.run_pairs(cfg, st, gammas, robots, resume, TqdmProgress())
+    if pairs_outcome(result):
+        raise typer.Exit(1)
+
+
+def parse_gammas(text: str | None) -> tuple[float, ...] | None:
+    """``--gamma 5,10``: the Γ values (1/s), or None when the option is not given."""
+    from coroboree.errors import CoroError
+
+    if text is None:
+        return None
+    try:
+        gammas = tuple(float(g) for g in text.split(",") if g.strip())
+    except ValueError:
+        raise CoroError(f"--gamma expects numbers like 5,10,15,20, got {text!r}") from None
+    if not gammas:
+        raise CoroError("--gamma lists no value")
+    return gammas

@@ -1,0 +1,143 @@
+"""The whole pipeline: ``coro run``, ``coro status``, ``coro dag``, ``coro report``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from coroboree.cli.app import ConfigArg, Options, command
+from coroboree.cli.output import echo, pairs_outcome
+from coroboree.cli.progress import TqdmProgress
+
+
+@command("run", runner=True)
+def run(
+    opts: Options,
+    config: ConfigArg,
+    resume: Annotated[
+        bool,
+        typer.Option(
+            "--resume", help="Continue interrupted evolution runs and retry failed pairs."
+        ),
+    ] = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Report folder (default report/<config name>).")
+    ] = None,
+) -> None:
+    """The whole pipeline: evolve, select, filter-evolve, record-free, pairs, analyze, report."""
+    from coroboree import api
+
+    cfg, st = opts.config(config)
+    result = api.run_pipeline(cfg, st, resume, out, TqdmProgress())
+    bad = pairs_outcome(result.pairs, sweep_lines=False)
+    for r in result.stats:
+        echo(sweep_line(r))
+    echo(f"report: {result.report}")
+    if bad:
+        raise typer.Exit(1)
+
+
+@command("status")
+def status(
+    opts: Options,
+    config: Annotated[
+        Path | None, typer.Argument(help="Experiment TOML; without it, what the store holds.")
+    ] = None,
+    verify: Annotated[
+        bool,
+        typer.Option(
+            "--verify",
+            help="Re-hash every table (slow) instead of trusting the state record, which "
+            "skips tables whose size and timestamps are unchanged since they were checked.",
+        ),
+    ] = False,
+) -> None:
+    """Per stage: how many jobs are done, missing, failed (or corrupt)."""
+    from coroboree import api
+
+    if config is None:
+        st = opts.open_store()
+        store_summary(st.root, st.summary(verify))
+        return
+    cfg, st = opts.config(config)
+    pipeline_status(cfg.name, st.root, api.pipeline_status(cfg, st, verify))
+
+
+@command("dag")
+def dag(
+    opts: Options,
+    config: ConfigArg,
+    dot: Annotated[bool, typer.Option("--dot", help="Print Graphviz DOT instead of text.")] = False,
+) -> None:
+    """The config's pipeline as a graph: stages, their jobs, and where each job's inputs come from."""
+    from coroboree import api
+
+    cfg, st = opts.config(config)
+    dag_graph(cfg.name, api.pipeline_dag(cfg, st), dot)
+
+
+@command("report")
+def report(
+    opts: Options,
+    out: Annotated[
+        Path, typer.Option("--out", help="Folder for index.html and its figures.")
+    ] = Path("report"),
+) -> None:
+    """Write the HTML report (the study's figures and statistics) for every pair sweep in the store."""
+    from coroboree import api
+
+    echo(f"report: {api.build_report(opts.open_store(), out, must_exist=True)}")
+
+
+def sweep_line(r: Any) -> str:
+    """One line per sweep for ``coro run``."""
+    from coroboree.report.labels import fmt_stat
+
+    s = r.stats
+    return (
+        f"{r.kind} Γ={s['gamma']:g}: {s['n_robots']} robots, {s['n_pairs']} pairs, sync success "
+        f"{fmt_stat('sync_success', s)}, learned success {fmt_stat('learn_success', s)} "
+        f"({fmt_stat('learn_success_ran', s)} of pairs that ran)"
+    )
+
+
+def store_summary(root: Any, rows: list[dict[str, Any]]) -> None:
+    """``coro status`` without a config: done, corrupt and failed jobs per kind."""
+    echo(f"store {root}")
+    echo(f"{'kind':16s} {'done':>6s} {'corrupt':>8s} {'failed':>7s}")
+    for row in rows:
+        echo(f"{row['kind']:16s} {row['done']:6d} {row['corrupt']:8d} {row['failed']:7d}")
+
+
+def pipeline_status(name: str, root: Any, rows: list[dict[str, Any]]) -> None:
+    """``coro status CONFIG``: per stage its jobs, done, missing, failed and corrupt."""
+    echo(f"{name} in store {root}")
+    echo(f"{'stage':18s} {'jobs':>5s} {'done':>5s} {'missing':>8s} {'failed':>7s} {'corrupt':>8s}")
+    for row in rows:
+        echo(
+            f"{row['stage']:18s} {row['jobs']:5d} {row['done']:5d} {row['missing']:8d} {row['failed']:7d} "
+            f"{row['corrupt']:8d}  {row['note']}"
+        )
+
+
+def dag_graph(name: str, rows: list[dict[str, Any]], dot: bool) -> None:
+    """``coro dag``: the stages, their jobs and input edges (text, or Graphviz with ``dot``)."""
+    if dot:
+        echo(f'digraph "{name}" {{')
+        echo("  rankdir=LR; node [shape=box];")
+        for row in rows:
+            label = f"{row['stage']}\\n{row['done']}/{row['jobs']} done"
+            echo(f'  "{row["stage"]}" [label="{label}"];')
+            for src, n in row["inputs"].items():
+                echo(f'  "{src}" -> "{row["stage"]}" [label="{n}"];')
+        echo("}")
+        return
+    echo(f"{name}: stages, jobs (done/all), job kind, inputs (edges from each stage)")
+    for row in rows:
+        kinds = ",".join(row["kinds"]) or "-"
+        inputs = ", ".join(f"{src} ×{n}" for src, n in row["inputs"].items()) or "-"
+        note = f"  ({row['note']})" if row["note"] else ""
+        echo(
+            f"  {row['stage']:18s} {row['done']:5d}/{row['jobs']:<5d} {kinds:14s} ← {inputs}{note}"
+        )

@@ -1,0 +1,154 @@
+"""One robot, one pair: ``coro sim``, ``coro learn``."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from coroboree.cli.app import ConfigOpt, ImpulseOpt, Options, command
+from coroboree.cli.output import echo
+
+
+@command("sim")
+def sim(
+    opts: Options,
+    robot: Annotated[
+        str, typer.Argument(help="A robot id in the store (e.g. hex_03) or a genotype JSON file.")
+    ],
+    seconds: Annotated[float, typer.Option(help="Duration, s.")] = 60.0,
+    drive: Annotated[float, typer.Option(help="Brain-stem drive.")] = 0.5,
+    direction: Annotated[
+        float | None,
+        typer.Option(
+            help="Quadruped upper-leg offset (rad) or hexapod coxa coefficient; default: the morphology's forward value."
+        ),
+    ] = None,
+    seed: Annotated[int, typer.Option(help="CPG seed (the filter uses seed + 1).")] = 1,
+    plot: Annotated[
+        Path | None, typer.Option(help="Write joint targets, contacts and tilt to this PNG.")
+    ] = None,
+    video: Annotated[
+        Path | None, typer.Option(help="Write an MP4 rendered offscreen (needs MUJOCO_GL).")
+    ] = None,
+    config: ConfigOpt = None,
+) -> None:
+    """Run one robot freely on its MuJoCo body and print what it did."""
+    from coroboree import api
+
+    if video is not None:
+        os.environ.setdefault("MUJOCO_GL", "egl")
+    cfg, st = opts.config(config)
+    res = api.simulate(cfg, st, robot, seconds, drive, direction, seed)
+    sim_summary(res, drive)
+    if plot is not None:
+        from coroboree.report.runplot import plot_run
+
+        plot_run(res.robot, res.trajectory, plot)
+        echo(f"plot: {plot}")
+    if video is not None:
+        from coroboree.robot.sim.video import render_video
+
+        frames = render_video(res.robot, res.trajectory, video, res.body)
+        echo(f"video: {video} ({frames} frames)")
+
+
+@command("learn")
+def learn(
+    opts: Options,
+    teacher: Annotated[
+        str,
+        typer.Argument(
+            help="Teacher robot id (or genotype file); with --teacher-wav, the learner."
+        ),
+    ],
+    learner: Annotated[
+        str | None,
+        typer.Argument(help="Learner robot id (or genotype file)."),
+    ] = None,
+    config: ConfigOpt = None,
+    gamma: Annotated[float, typer.Option("--gamma", help="LIF decay Γ, 1/s.")] = 10.0,
+    plot: Annotated[
+        Path | None, typer.Option("--plot", help="Write the pair's figure to this PNG.")
+    ] = None,
+    teacher_wav: Annotated[
+        Path | None,
+        typer.Option(
+            "--teacher-wav",
+            help="A WAV as the teacher (its onsets, coro listen); then give only LEARNER.",
+        ),
+    ] = None,
+    impulse: ImpulseOpt = None,
+) -> None:
+    """One teacher-learner pair through the protocol, with its autocorrelations, feedback, weights and threshold."""
+    from coroboree import api
+    from coroboree.errors import CoroError
+
+    cfg, st = opts.config(config)
+    if teacher_wav is not None:
+        if learner is not None:
+            raise CoroError("with --teacher-wav give only the LEARNER")
+        out = api.learn_from_sound(cfg, st, teacher_wav, teacher, gamma, impulse)
+    elif learner is None:
+        raise CoroError("give TEACHER and LEARNER (or --teacher-wav FILE LEARNER)")
+    elif impulse is not None:
+        raise CoroError("--impulse is for a sound teacher (--teacher-wav)")
+    else:
+        out = api.learn_pair(cfg, st, teacher, learner, gamma)
+    learn_row(out.row, gamma)
+    if teacher_wav is not None:
+        echo(f"pair job {out.pair_key[:12]} (hear it: coro sonify {out.pair_key[:12]} --out F)")
+    if plot is not None:
+        from coroboree.report.pairplot import plot_pair
+
+        plot_pair(out.row, out.traces, plot)
+        echo(f"plot: {plot}")
+
+
+def sim_summary(res: Any, drive: float) -> None:
+    """``coro sim``: distance (m), speed (m/s), height, period (s), input and steps of one run."""
+    s, r = res.summary, res.robot
+    echo(f"{s.robot_id} ({r.morphology}), {s.seconds:g} s, drive {drive:g}")
+    echo(f"  distance     {s.forward_m:+.3f} m forward, {s.sideways_m:+.3f} m sideways")
+    echo(f"  speed        {s.speed_m_s:.3f} m/s")
+    echo(f"  mean height  {s.mean_height:.3f} (of standing height)")
+    echo(
+        f"  period       {s.period_s:.3f} s (fundamental {s.fundamental_s:.3f} s), stability {s.stability:.3f}"
+    )
+    echo(
+        f"  mean input   {s.mean_input:.3f}"
+        + ("  (foot-dragger: <= 0.5)" if s.mean_input <= 0.5 else "")
+    )
+    echo(
+        "  steps/period "
+        + " ".join(f"{v:.2f}" for v in s.steps_per_period)
+        + "  (per foot, body order)"
+    )
+
+
+LEARN_MEASURES = (
+    "mean_input",
+    "free_period",
+    "sync_period",
+    "learn_period",
+    "sync_stability",
+    "learn_stability",
+    "d_sync_free",
+    "d_sync_target",
+    "d_learn_free",
+    "d_learn_target",
+    "d_feedback_target",
+    "mean_feedback",
+)
+
+
+def learn_row(row: dict[str, Any], gamma: float) -> None:
+    """``coro learn``: a pair's outcome, its measures (periods in s), weights and thresholds."""
+    echo(f"{row['teacher']} -> {row['learner']}  Γ={gamma:g}  status: {row['status']}")
+    for k in LEARN_MEASURES:
+        v = row.get(k)
+        echo(f"  {k:18s} {'–' if v is None else f'{v:.4f}'}")
+    if row.get("weights") is not None:
+        echo("  weights            " + " ".join(f"{w:.3f}" for w in row["weights"]))
+        echo("  thresholds         " + " ".join(str(t) for t in row["thresholds"]))

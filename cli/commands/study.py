@@ -1,0 +1,67 @@
+"""The study's data and statistics: ``coro import-legacy``, ``coro analyze``."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+from coroboree.cli.app import JsonOpt, Options, command
+from coroboree.cli.output import echo
+
+
+@command("import-legacy")
+def import_legacy(
+    opts: Options,
+    path: Annotated[
+        Path, typer.Argument(help="The study's data folder, laid out as ../shared/legacy.")
+    ],
+) -> None:
+    """Import the study's 36 published robots and its pair sweeps into the store."""
+    from coroboree import api
+
+    st = opts.open_store()
+    result = api.import_legacy(path, st)
+    echo(f"robots: {result.n_robots} ({result.robots_key[:12]})")
+    for gamma, key in result.sweeps:
+        echo(f"pair sweep Γ={gamma:g}: {key[:12]}")
+    echo(
+        f"{len(result.written)} job(s) written, {len(result.skipped)} already done; store {st.root}"
+    )
+
+
+@command("analyze")
+def analyze(opts: Options, json_out: JsonOpt = False) -> None:
+    """METHOD §7's statistics for every pair sweep in the store."""
+    import json
+
+    from coroboree import api
+
+    results = api.analyze(opts.open_store())
+    if json_out:
+        echo(json.dumps([r.to_dict() for r in results], indent=1))
+    else:
+        stats_table(results)
+
+
+def stats_table(results: list[Any]) -> None:
+    """``coro analyze``: every sweep's statistics beside what the paper prints."""
+    from coroboree.report.labels import STAT_LABELS, fmt_stat
+    from coroboree.study.paper import DENOMINATOR_NOTE, PAPER_PRINTED, WITHIN_LABEL_NOTE
+
+    marks = {"sync_success": "*", "learn_success": "*"}
+    marks |= {"within_learner_std_learned": "**", "within_teacher_std_learned": "**"}
+    for r in results:
+        s = r.stats
+        made = f", config {r.config}" if r.config else ""
+        echo(f"\n{r.kind}  Γ = {s['gamma']:g} s⁻¹  (job {r.key[:12]}{made}; robots: {r.robots})")
+        paper_col = "paper prints" if r.study_robots else "(paper: other robots)"
+        echo(f"  {'measure':58s} {'value':>18s}   {paper_col}")
+        for key, label in STAT_LABELS.items():
+            if key == "gamma":
+                continue
+            printed = PAPER_PRINTED.get(key)
+            paper = printed[1] if printed and s["gamma"] == 10.0 and r.study_robots else ""
+            name = label + (" " + marks[key] if key in marks else "")
+            echo(f"  {name:58s} {fmt_stat(key, s):>18s}   {paper}")
+    echo(f"\n * {DENOMINATOR_NOTE}\n ** {WITHIN_LABEL_NOTE}")

@@ -1,0 +1,43 @@
+"""The HTML report (coro report): the sweeps gathered and analysed here, then drawn."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from coroboree.api.store import existing_store
+from coroboree.pipeline.jobs import SILENT, Progress
+from coroboree.pipeline.sound import stored_sound_sweeps
+from coroboree.pipeline.sweeps import StoredSweep, pair_keys_by_sweep, store_sweeps
+from coroboree.report.build import ReportInputs, Sweep, render_report
+from coroboree.store.store import Store
+
+
+def _report_sweep(sw: StoredSweep, pair_keys: dict[tuple[str, str], str]) -> Sweep:
+    """A gathered sweep as the report draws it; a sweep without statistics still gets figures."""
+    notes = []
+    if sw.stats is None:
+        notes.append(
+            f"statistics not computed: {sw.stats_error or 'the analysis job is unreadable'}"
+        )
+    return Sweep(sw.rec, sw.pairs, sw.gamma, sw.stats, notes, sw.robots, sw.study_robots, pair_keys)
+
+
+def report_inputs(store: Store, progress: Progress = SILENT) -> ReportInputs:
+    """Every pair sweep with its analysis job run (one corrupt table costs only its section),
+    the pair keys of ours, and the sound sweeps."""
+    found, notes = store_sweeps(store, skip_unreadable=True, progress=progress)
+    keys = pair_keys_by_sweep(store, found)
+    sweeps = [_report_sweep(sw, keys.get(sw.rec.key, {})) for sw in found]
+    sounds, sound_notes = stored_sound_sweeps(store)
+    return ReportInputs(sweeps, notes, sounds, sound_notes)
+
+
+def build_report(
+    store: Store, out_dir: Path, progress: Progress = SILENT, must_exist: bool = False
+) -> Path:
+    """``coro report``: index.html and its figures in ``out_dir`` for every sweep in the store
+    (their analysis jobs run where missing); returns the path of index.html. ``must_exist``:
+    a store folder that does not exist is an error (the CLI's check), not an empty report."""
+    if must_exist:
+        existing_store(store)
+    return render_report(store, Path(out_dir), report_inputs(store, progress))

@@ -1,0 +1,132 @@
+"""Robot sets: which robots a config or a ``--robots`` source means, and robots found in the store.
+
+The robots live in the store's robot tables (``legacy-robots``: the study's 36 imported;
+``robots``: an evolved selection) or in genotype files; this module is where the two meet,
+so that ``robot/`` stays free of the store.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from coroboree.errors import CoroError
+from coroboree.pipeline.legacy_import import import_legacy, study_robot_ids
+from coroboree.robot.robot import Robot, load_robot_file, robot_from_genes
+from coroboree.store import schemas
+from coroboree.store.store import Store
+
+if TYPE_CHECKING:
+    from coroboree.config import ExperimentConfig
+
+ROBOT_TABLE_KINDS = tuple(k.name for k in schemas.ROBOT_KINDS)
+LEGACY_KIND = (schemas.LEGACY_ROBOTS.name,)
+SOURCES = ("legacy", "study", "evolved")
+
+
+def robots_in_store(store: Store, kinds: tuple[str, ...] = ROBOT_TABLE_KINDS) -> list[Robot]:
+    """Every robot in the store's robot tables (legacy imports and evolved selections),
+    quadrupeds first, each by id."""
+    out: dict[str, Robot] = {}
+    for kind in kinds:
+        for rec in store.iter_records(kind):
+            for row in store.read_table(rec, "robots").to_pylist():
+                r = robot_from_genes(
+                    row["robot_id"],
+                    row["morphology"],
+                    row["cpg_body"],
+                    row["filter"],
+                    row["origin"],
+                )
+                if r.robot_id in out and out[r.robot_id] != r:
+                    raise CoroError(
+                        f"robot id {r.robot_id!r} names two different genotypes in the store "
+                        f"{store.root}"
+                    )
+                out[r.robot_id] = r
+    return sorted(out.values(), key=lambda r: (r.morphology != "quad", r.robot_id))
+
+
+def find_robot(store: Store, ref: str) -> Robot:
+    """A robot by id in the store, or from a genotype file path."""
+    path = Path(ref)
+    if path.suffix == ".json" or path.exists():
+        return load_robot_file(path)
+    robots = {r.robot_id: r for r in robots_in_store(store)}
+    if ref not in robots:
+        known = ", ".join(sorted(robots)[:6])
+        hint = (
+            f" (known: {known}, …)"
+            if robots
+            else " (the store has no robots: run 'coro import-legacy')"
+        )
+        raise CoroError(f"unknown robot {ref!r} in the store {store.root}{hint}")
+    return robots[ref]
+
+
+def study_robots(store: Store, legacy_path: Path, kept_only: bool) -> list[Robot]:
+    """The study's 36 robots (imported from ``legacy_path`` when the store lacks them); with
+    ``kept_only`` its 31: the 36 less its own foot-draggers, by its published mean inputs."""
+    robots = robots_in_store(store, LEGACY_KIND)
+    if not robots:
+        import_legacy(Path(legacy_path), store)
+        robots = robots_in_store(store, LEGACY_KIND)
+    if not kept_only:
+        return robots
+    kept = set(study_robot_ids(store) or ())
+    if not kept:
+        raise CoroError(
+            f"the study's published pair table is not in the store {store.root} "
+            "(run 'coro import-legacy')"
+        )
+    return [r for r in robots if r.robot_id in kept]
+
+
+def listed_robots(store: Store, legacy_path: Path, source: str) -> list[Robot]:
+    """Robots named by id (or genotype file), comma-separated: at least two, none twice."""
+    ids = [s.strip() for s in source.split(",") if s.strip()]
+    if len(ids) < 2:
+        raise CoroError(
+            f"--robots needs 'legacy', 'study', 'evolved' or at least two robot ids, got {source!r}"
+        )
+    if len(set(ids)) != len(ids):
+        raise CoroError(f"--robots lists a robot twice: {source!r}")
+    legacy = Path(legacy_path)
+    if not robots_in_store(store, LEGACY_KIND) and legacy.is_dir():
+        import_legacy(legacy, store)  # the study's robots are a pure import: make them available
+    return [find_robot(store, i) for i in ids]
+
+
+def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) -> list[Robot]:
+    """The robots a config's sweep uses: 'legacy' (the study's 36), 'study' (its 31: the 36
+    less its own foot-draggers, by its published mean inputs), 'evolved', or robot ids a,b,c."""
+    source = source or cfg.robots.source
+    if source in ("legacy", "study"):
+        return study_robots(store, Path(cfg.robots.legacy_path), kept_only=source == "study")
+    if source == "evolved":
+        robots = robots_in_store(store, (schemas.EVOLVED_ROBOTS.name,))
+        if not robots:
+            raise CoroError(
+                f"no evolved robots in the store {store.root} "
+                "(run 'coro evolve', 'coro select' and 'coro filter-evolve')"
+            )
+        return robots
+    return listed_robots(store, Path(cfg.robots.legacy_path), source)
+
+
+def robot_or_import(cfg: ExperimentConfig, store: Store, ref: str) -> Robot:
+    """A robot by id or genotype file; an id of the study's (quad_00 … hex_17) not in the store
+    imports the study's robots first, when the config's study data folder exists (as
+    :func:`robot_set` does)."""
+    try:
+        return find_robot(store, ref)
+    except CoroError:
+        legacy = Path(cfg.robots.legacy_path)
+        study_id = re.fullmatch(r"(quad|hex)_\d\d", ref) is not None
+        if not study_id or robots_in_store(store, LEGACY_KIND):
+            raise
+        if not legacy.is_dir():
+            raise
+    import_legacy(legacy, store)
+    return find_robot(store, ref)

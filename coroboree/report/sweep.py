@@ -1,0 +1,52 @@
+"""A pair sweep as the report sees it: what it is, its statistics, its labels, its notes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import pandas as pd
+
+from coroboree.report.labels import KIND_LABELS
+from coroboree.store import schemas
+from coroboree.store.store import JobRecord
+
+PAPER_GAMMA = 10.0  # the paper's printed numbers are for Γ = 10 s⁻¹
+
+
+@dataclass
+class Sweep:
+    """One pair sweep as the report sees it."""
+
+    rec: JobRecord
+    pairs: pd.DataFrame
+    gamma: float
+    stats: dict[str, Any] | None
+    notes: list[str] = field(default_factory=list)
+    robots: str = ""  # which robots, in words
+    study_robots: bool = False  # over the study's own robots
+    pair_keys: dict[tuple[str, str], str] = field(default_factory=dict)  # ours: pair-job keys
+
+    @property
+    def legacy(self) -> bool:
+        return self.rec.kind == schemas.LEGACY_PAIRS.name
+
+    @property
+    def config(self) -> str:
+        """The config that made an our sweep (from its done-record), or ''."""
+        return str(self.rec.done.get("info", {}).get("config", ""))
+
+    @property
+    def series(self) -> str:
+        """What the sweep is, across Γ: the study's data, or ours by config."""
+        if self.legacy:
+            return KIND_LABELS[self.rec.kind]
+        return f"ours: {self.config}" if self.config else KIND_LABELS.get(self.rec.kind, "ours")
+
+    @property
+    def label(self) -> str:
+        return f"{self.series}, Γ = {self.gamma:g} s⁻¹"
+
+    @property
+    def anchor(self) -> str:
+        return f"{self.rec.kind}-g{self.gamma:g}-{self.rec.key[:8]}"
