@@ -22,6 +22,7 @@ from coroboree.pipeline.culture_learning import free_signal, learning_spec, pair
 from coroboree.pipeline.freerun import FreeRuns, load_free
 from coroboree.pipeline.jobs import Job, Progress, RunReport, run_jobs
 from coroboree.pipeline.pairs import compute_pair
+from coroboree.pipeline.sweeps import run_pairs_then_gather
 from coroboree.pipeline.teachers import FREE, LEARNED, has_learned_gait
 from coroboree.robot.control.params import FRAME_SECONDS
 from coroboree.robot.robot import Robot
@@ -268,19 +269,23 @@ def run_society(
             Job(s, compute_pair, f"round {r}: {ids[teachers[i]]}->{ids[i]}")
             for i, s in enumerate(specs)
         ]
-        rep = run_jobs(store, jobs, cfg.runner, f"round {r}/{sc.rounds}", retry_failed, progress)
-        reports.append(rep)
-        if rep.failed or rep.skipped_failed:
-            label, key, err = (rep.failed + rep.skipped_failed)[0]
-            raise CoroError(f"round {r}: the learning {label} ({key[:12]}) failed: {err}")
         inputs = {"previous": keys[-1], **{f"pair{i:03d}": s.key for i, s in enumerate(specs)}}
         spec = round_spec(r, settings, inputs)
-        run_jobs(
+        gathering = Job(spec, compute_round, f"round {r}", {"config": cfg.name})
+        run = run_pairs_then_gather(
             store,
-            [Job(spec, compute_round, f"round {r}", {"config": cfg.name})],
             cfg.runner,
+            jobs,
+            lambda job=gathering: job,
+            f"round {r}/{sc.rounds}",
             "round",
+            retry_failed,
+            progress,
         )
+        reports.append(run.report)
+        if not run.report.ok:
+            label, key, err = (run.report.failed + run.report.skipped_failed)[0]
+            raise CoroError(f"round {r}: the learning {label} ({key[:12]}) failed: {err}")
         keys.append(spec.key)
     if store.record(schemas.SOCIETY_ROUND.name, keys[-1]) is None:
         raise CoroError(f"the last society round failed: {store.failure_message(spec)}")

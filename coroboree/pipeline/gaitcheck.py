@@ -20,6 +20,7 @@ from coroboree.pipeline import plan
 from coroboree.pipeline.bench import with_physics
 from coroboree.pipeline.freerun import FreeRuns, compute_free, free_runs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, run_jobs
+from coroboree.pipeline.sweeps import run_gathering
 from coroboree.robot.robot import Robot
 from coroboree.store import schemas
 from coroboree.store.store import Store
@@ -106,8 +107,9 @@ def replicate_runs(
     sweeps = []
     for ps in planned:
         spec = plan.sweep_for(cfg, gamma, ps)
-        run_jobs(store, [Job(spec, compute_sweep, f"sweep Γ={gamma:g}")], cfg.runner, "sweep")
-        rec = store.record(spec.kind, spec.key)
+        rec = run_gathering(
+            store, cfg.runner, Job(spec, compute_sweep, f"sweep Γ={gamma:g}"), "sweep"
+        )
         if rec is None:
             raise CoroError(f"a pair sweep of the {label} did not complete (see 'coro status')")
         sweeps.append(analysis.sweep_statistics(store.read_table(rec, "pairs").to_pandas()))
