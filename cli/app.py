@@ -10,34 +10,69 @@ work starts and turns errors into one line on stderr and exit code 1 (a tracebac
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import functools
 import inspect
-import math
 import os
 import sys
 import traceback
+import typing
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
+from coroboree.cli.options import number_parser
+from rich.markup import escape
 from typer.core import TyperGroup
+from typer.models import ParameterInfo
 
 # The order of ``coro --help``'s command list; main.py sets it (commands it does not name
 # follow, in the order they were registered).
 LISTING: list[str] = []
 
 
+# Click's base of every usage error (Typer may vendor Click, so it is found from a class that
+# Typer exports rather than imported by name).
+ClickException = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "ClickException")
+UsageError = next(c for c in typer.BadParameter.__mro__ if c.__name__ == "UsageError")
+
+
+def usage_error(exc: Any) -> typer.Exit:
+    """Print a Click usage error as one line on stderr; the Exit (code 2) to raise."""
+    ctx = getattr(exc, "ctx", None)
+    where = ctx.command_path if ctx is not None else "coro"
+    typer.echo(f"coro: usage error: {exc.format_message()} (see '{where} --help')", err=True)
+    return typer.Exit(exc.exit_code)
+
+
 class ListedGroup(TyperGroup):
     """The top-level group: its commands in :data:`LISTING`'s order, sub-apps included (Typer
-    would put them after the plain commands)."""
+    would put them after the plain commands); usage errors (an unknown option, a bad value, a
+    missing argument) as one line, exit 2."""
 
     def __init__(self, **kw: Any) -> None:
         super().__init__(**kw)
         rank = {name: i for i, name in enumerate(LISTING)}
         names = sorted(self.commands, key=lambda n: rank.get(n, len(rank)))
         self.commands = {n: self.commands[n] for n in names}
+
+    def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
+        try:
+            return super().parse_args(ctx, args)
+        except ClickException as exc:
+            if type(exc).__name__ == "NoArgsIsHelpError":  # Typer prints the help
+                raise
+            raise usage_error(exc) from None
+
+    def invoke(self, ctx: Any) -> Any:
+        try:
+            return super().invoke(ctx)
+        except ClickException as exc:
+            if type(exc).__name__ == "NoArgsIsHelpError":
+                raise
+            raise usage_error(exc) from None
 
 
 app = typer.Typer(
@@ -62,16 +97,22 @@ class Options:
     workers: int | None = None
     backend: str | None = None
     scheduler: str | None = None
+    store_use: str = "writes"
 
     def open_store(self, cfg: Any = None):
-        """--store, else $CORO_STORE, else the config's store, else ./store."""
+        """--store, else $CORO_STORE, else the config's store, else ./store; checked once here
+        for every command: a store that is a file is an error (``Store`` checks), and so is a
+        missing store for a command that only reads results (``store_use`` "reads")."""
+        from coroboree.api.store import existing_store
         from coroboree.store.store import STORE_ENV, Store
 
         if self.store is not None:
-            return Store(self.store)
-        if os.environ.get(STORE_ENV) or cfg is None:
-            return Store()
-        return Store(cfg.store or None)
+            st = Store(self.store)
+        elif os.environ.get(STORE_ENV) or cfg is None:
+            st = Store()
+        else:
+            st = Store(cfg.store or None)
+        return existing_store(st) if self.store_use == "reads" else st
 
     def config(self, path: Path | None, bodies_optional: bool = False):
         """The experiment config at ``path`` (built-in defaults when None) with the runner
@@ -177,39 +218,6 @@ ImpulseOpt = Annotated[
 
 # --- checks and errors -----------------------------------------------------------------------
 
-# Ranges of the numeric options, checked before any work starts: (low, high, low included).
-# Every float option must also be finite (NaN and ±inf are refused).
-NUMBER_RANGES: dict[str, tuple[float, float, bool]] = {
-    "seconds": (0.0, math.inf, False),
-    "drive": (0.0, 2.0, False),
-    "gamma": (0.0, math.inf, False),
-    "workers": (1, math.inf, True),
-    "pairs": (1, math.inf, True),
-    "individuals": (1, math.inf, True),
-    "seed": (0, math.inf, True),
-    "replicates": (1, math.inf, True),
-    "pair_robots": (2, math.inf, True),
-    "generations": (1, math.inf, True),
-}
-
-
-def check_numbers(values: dict[str, Any]) -> None:
-    """Raise a CoroError naming the option when a number is not finite or out of its range."""
-    from coroboree.errors import CoroError
-
-    for name, value in values.items():
-        if isinstance(value, bool) or not isinstance(value, int | float):
-            continue
-        flag = "--" + name.replace("_", "-")
-        if not math.isfinite(value):
-            raise CoroError(f"{flag} must be a finite number, got {value}")
-        if name in NUMBER_RANGES:
-            low, high, closed = NUMBER_RANGES[name]
-            if value < low or (value == low and not closed) or value > high:
-                bracket = "[" if closed else "("
-                upper = "∞)" if math.isinf(high) else f"{high:g}]"
-                raise CoroError(f"{flag} must be in {bracket}{low:g}, {upper}, got {value:g}")
-
 
 def fail(message: str) -> None:
     """Print one error line to stderr and exit 1."""
@@ -245,9 +253,18 @@ def _guarded(debug: bool, run: Callable[[], Any]) -> Any:
 # --- registration ----------------------------------------------------------------------------
 
 
-def with_shared_options(fn: Callable[..., Any], runner: bool = False) -> Callable[..., Any]:
+# How a command uses its store: "writes" (it may create it), "reads" (it reports on results
+# and a missing store is an error), "reports" (it describes a plan against the store and says
+# so when the store does not exist yet).
+STORE_USES = ("writes", "reads", "reports")
+
+
+def with_shared_options(
+    fn: Callable[..., Any], runner: bool = False, store: str = "writes"
+) -> Callable[..., Any]:
     """``fn(opts, ...)`` as a Typer callable: the shared options (and with ``runner`` the
-    runner's) added to its own, gathered into ``opts``; numbers checked, errors guarded."""
+    runner's) added to its own, gathered into ``opts``; numbers parsed, errors guarded."""
+    assert store in STORE_USES, store
     sig = inspect.signature(fn, eval_str=True)
     own = [p for n, p in sig.parameters.items() if n != "opts"]
     extra = (RUNNER if runner else []) + SHARED
@@ -255,27 +272,61 @@ def with_shared_options(fn: Callable[..., Any], runner: bool = False) -> Callabl
 
     @functools.wraps(fn)
     def wrapper(**kwargs: Any) -> Any:
-        opts = Options(**{n: kwargs.pop(n) for n in names})
+        opts = Options(**{n: kwargs.pop(n) for n in names}, store_use=store)
 
-        def checked() -> Any:
-            check_numbers({**kwargs, "workers": opts.workers})
-            return fn(opts, **kwargs)
+        return _guarded(opts.debug, lambda: fn(opts, **kwargs))
 
-        return _guarded(opts.debug, checked)
-
-    wrapper.__signature__ = sig.replace(parameters=own + extra)  # type: ignore[attr-defined]
-    wrapper.__annotations__ = {p.name: p.annotation for p in own + extra}
+    params = [_as_written(p) for p in own + extra]
+    wrapper.__signature__ = sig.replace(parameters=params)  # type: ignore[attr-defined]
+    wrapper.__annotations__ = {p.name: p.annotation for p in params}
+    wrapper.__doc__ = escape(_unwrapped(inspect.getdoc(fn) or ""))
     return wrapper
 
 
+def _unwrapped(doc: str) -> str:
+    """A docstring with each paragraph on one line (Rich keeps the code's line breaks)."""
+    blocks = [" ".join(line.strip() for line in b.splitlines()) for b in doc.split("\n\n")]
+    return "\n\n".join(blocks)
+
+
+def _as_written(p: inspect.Parameter) -> inspect.Parameter:
+    """``p`` with its help text shown as written (Rich markup escaped: "[bodies]" stays) and,
+    for an int or float option, the one number parser of ``cli/options.py``."""
+    if typing.get_origin(p.annotation) is not Annotated:
+        return p
+    base, *meta = typing.get_args(p.annotation)
+    infos = [m for m in meta if isinstance(m, ParameterInfo)]
+    if not infos:
+        return p
+    info = copy.copy(infos[0])
+    if info.help:
+        info.help = escape(info.help)
+    number = _number_type(base)
+    if number is not None and info.parser is None and getattr(info, "click_type", None) is None:
+        info.parser = number_parser(p.name, whole=number is int)
+    rest = [info if m is infos[0] else m for m in meta]
+    return p.replace(annotation=Annotated[(base, *rest)])
+
+
+def _number_type(tp: Any) -> type | None:
+    """int or float when ``tp`` is one of them (or it | None), else None."""
+    args = [a for a in typing.get_args(tp) if a is not type(None)] if typing.get_args(tp) else [tp]
+    return args[0] if len(args) == 1 and args[0] in (int, float) else None
+
+
 def command(
-    name: str, *, runner: bool = False, on: typer.Typer | None = None, hidden: bool = False
+    name: str,
+    *,
+    runner: bool = False,
+    store: str = "writes",
+    on: typer.Typer | None = None,
+    hidden: bool = False,
 ) -> Callable[[Callable[..., Any]], Any]:
     """Register ``fn(opts, ...)`` as the command ``name`` (of ``on``, default the app) with
-    the shared options added."""
+    the shared options added; ``store``: how it uses its store (:data:`STORE_USES`)."""
 
     def deco(fn: Callable[..., Any]) -> Any:
         target = app if on is None else on
-        return target.command(name, hidden=hidden)(with_shared_options(fn, runner))
+        return target.command(name, hidden=hidden)(with_shared_options(fn, runner, store))
 
     return deco

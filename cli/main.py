@@ -52,6 +52,6 @@ __all__ = ["app", "main"]
 def main() -> None:
     """Entry point of the ``coro`` script."""
     try:
-        app()
+        app(prog_name="coro")
     except SystemExit as exc:
         sys.exit(exc.code)

@@ -88,3 +88,10 @@ def pairs_outcome(result: Any, sweep_lines: bool = True) -> bool:
 def stage_line(r: Any) -> str:
     """One line per stage of jobs (a ``pipeline.jobs`` run report)."""
     return f"{r.desc}: {r.total} job(s), {r.already_done} already done, {r.ran} run"
+
+
+def store_label(root: Any) -> str:
+    """A store root as a report names it: its path, and a word when it does not exist yet."""
+    from pathlib import Path
+
+    return str(root) if Path(root).is_dir() else f"{root} (does not exist yet: nothing is done)"

@@ -29,8 +29,11 @@ Generated from the `coro` command tree by `scripts/cli_reference.py`: do not edi
 `{REGENERATE}`.
 
 Every command takes `--store DIR` (default `./store`, or `$CORO_STORE`, or the config's
-`store` key) and `--debug` (a traceback on error). Errors are one line on stderr and exit 1;
-usage errors exit 2. `coro COMMAND --help` prints the same text in the terminal.
+`store` key) and `--debug` (a traceback on error). Errors are one line on stderr: bad input
+(a missing file, an unknown robot, a store that is a file or, for a command that reads
+results, one that does not exist) exits 1; usage errors (an unknown option, a missing
+argument, an option value that is not a number, not finite or out of its range) exit 2.
+`coro COMMAND --help` prints the same text in the terminal.
 """
 
 TYPE_NAMES = {"path": "PATH", "str": "TEXT", "int": "INTEGER", "float": "FLOAT"}
@@ -53,7 +56,9 @@ def paragraphs(help_text: str | None) -> list[str]:
     """A docstring's paragraphs, each joined onto one line (its wrapping is the code's)."""
     if not help_text:
         return []
-    blocks = re.split(r"\n\s*\n", help_text.replace("\b", "").strip())
+    # The app escapes Rich markup in help ("\\[bodies]" prints as "[bodies]"): undo it here.
+    text = re.sub(r"\\\[", "[", help_text.replace("\b", "").strip())
+    blocks = re.split(r"\n\s*\n", text)
     return [" ".join(line.strip() for line in block.splitlines()) for block in blocks]
 
 

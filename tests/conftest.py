@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 from typing import Any
 
@@ -13,9 +12,32 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 
+# The smallest evolution that still selects at least two robots that step (quick.toml's seed):
+# the tiny configs of the end-to-end test and the README test.
+TINY_EVOLUTION = """
+[evolution]
+runs = 1
+population = 12
+generations = 4
+partitions = 2
+evaluations = 1
+final_evaluations = 2
+stage_seconds = 3.0
+
+[filter_evolution]
+population = 10
+generations = 2
+partitions = 3
+seconds = 8.0
+"""
+
+
 def shared_dir() -> Path:
-    """../shared beside the repository, or $CORO_SHARED."""
-    return Path(os.environ.get("CORO_SHARED") or REPO.parent / "shared")
+    """The study's data root the commands use: $CORO_SHARED, else ../shared beside the
+    repository (coroboree.study.data)."""
+    from coroboree.study.data import data_root
+
+    return data_root()
 
 
 @pytest.fixture(scope="session")
@@ -82,6 +104,16 @@ def assert_one_line_error(r, *needles: str) -> None:
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1, r.stderr
     assert "Traceback" not in r.stderr
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+
+
+def assert_usage_error(r, *needles: str) -> None:
+    """Exit code 2 (a usage error), exactly one line on stderr holding every needle."""
+    assert r.returncode == 2, (r.stdout, r.stderr)
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith("coro: usage error: ") and "Traceback" not in r.stderr
     for needle in needles:
         assert needle in lines[0], lines[0]
 

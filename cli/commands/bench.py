@@ -11,7 +11,15 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 import typer
-from coroboree.cli.app import ConfigOpt, JsonOpt, Options, app, command, fail, with_shared_options
+from coroboree.cli.app import (
+    ConfigOpt,
+    JsonOpt,
+    Options,
+    UsageError,
+    app,
+    command,
+    with_shared_options,
+)
 from coroboree.cli.commands import bench_output as out
 from coroboree.cli.progress import TqdmProgress
 from typer.core import TyperGroup
@@ -21,7 +29,7 @@ UNKNOWN = "unknown benchmark {!r}; expected 'bodies', 'pairs', 'evolve', 'genera
 
 class NameAnywhere(TyperGroup):
     """A group whose sub-command name may come after options: those before it are handed to
-    the sub-command; a name it does not know is one error line, exit 1."""
+    the sub-command; a name it does not know is a usage error (one line, exit 2)."""
 
     def parse_args(self, ctx: Any, args: list[str]) -> list[str]:
         return super().parse_args(ctx, name_first(args, self._value_options()))
@@ -38,7 +46,7 @@ class NameAnywhere(TyperGroup):
     def resolve_command(self, ctx: Any, args: list[str]) -> Any:
         name = args[0] if args else ""
         if name and name not in self.commands and not name.startswith("-"):
-            fail(UNKNOWN.format(name))
+            raise UsageError(UNKNOWN.format(name), ctx)
         return super().resolve_command(ctx, args)
 
 
@@ -83,11 +91,11 @@ def _bench(
     json_out: JsonOpt = False,
     config: ConfigOpt = None,
 ) -> None:
-    """Measure speed in one process (frames/s of physics alone and of the closed loop, pair
-    jobs, evolution), or check that candidate body settings keep the gaits ('gaits': exit 3
-    when they do not).
+    """Measure speed in one process, or check that candidate body settings keep the gaits.
 
-    Without a COMMAND: the physics benchmark (coro bench physics)."""
+    Frames/s of the physics alone and of the closed loop, pair jobs, evolution; 'gaits' exits
+    3 when the candidate settings do not keep the gaits. Without a COMMAND: the physics
+    benchmark (coro bench physics)."""
     if ctx.invoked_subcommand is None:
         bench_physics(opts, robots, seconds, physics, json_out, config)
 

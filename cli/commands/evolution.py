@@ -53,9 +53,15 @@ def init(
 ) -> None:
     """Write editable copies of the built-in configs (quick, study, paper, ...) into FOLDER."""
     from coroboree import api
+    from coroboree.study.data import DATA_ENV, legacy_folder
 
     for path in api.init_configs(folder, force):
         echo(str(path))
+    legacy = legacy_folder()
+    found = (
+        "found" if legacy.is_dir() else f"not found; set ${DATA_ENV} to the folder holding legacy/"
+    )
+    echo(f"the study's data (study, paper, … configs): {legacy} ({found})")
     echo(f"then: coro run {folder / 'quick.toml'}")
 
 

@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 from coroboree.cli.app import ConfigArg, ImpulseOpt, Options, RobotsOpt, command
+from coroboree.cli.options import numbers_parser
 from coroboree.cli.output import free_tables, pairs_outcome, report_failures
 from coroboree.cli.progress import TqdmProgress
 
@@ -29,7 +30,12 @@ def pairs(
     config: ConfigArg,
     gamma: Annotated[
         str | None,
-        typer.Option("--gamma", help="Γ values in 1/s, comma-separated (default: the config's)."),
+        typer.Option(
+            "--gamma",
+            help="Γ values in 1/s, comma-separated (default: the config's).",
+            parser=numbers_parser("gamma"),
+            metavar="G,...",
+        ),
     ] = None,
     robots: RobotsOpt = None,
     resume: Annotated[
@@ -48,7 +54,7 @@ def pairs(
     from coroboree import api
 
     cfg, st = opts.config(config)
-    gammas = parse_gammas(gamma)
+    gammas: tuple[float, ...] | None = gamma  # type: ignore[assignment]  (parsed: numbers_parser)
     if teachers_wav is not None:
         from coroboree.cli.commands.sound import sound_pairs
 
@@ -61,18 +67,3 @@ def pairs(
     result = api.run_pairs(cfg, st, gammas, robots, resume, TqdmProgress())
     if pairs_outcome(result):
         raise typer.Exit(1)
-
-
-def parse_gammas(text: str | None) -> tuple[float, ...] | None:
-    """``--gamma 5,10``: the Γ values (1/s), or None when the option is not given."""
-    from coroboree.errors import CoroError
-
-    if text is None:
-        return None
-    try:
-        gammas = tuple(float(g) for g in text.split(",") if g.strip())
-    except ValueError:
-        raise CoroError(f"--gamma expects numbers like 5,10,15,20, got {text!r}") from None
-    if not gammas:
-        raise CoroError("--gamma lists no value")
-    return gammas

@@ -7,7 +7,7 @@ from typing import Annotated, Any
 
 import typer
 from coroboree.cli.app import ConfigArg, Options, command
-from coroboree.cli.output import echo, pairs_outcome
+from coroboree.cli.output import echo, pairs_outcome, store_label
 from coroboree.cli.progress import TqdmProgress
 
 
@@ -38,7 +38,7 @@ def run(
         raise typer.Exit(1)
 
 
-@command("status")
+@command("status", store="reports")
 def status(
     opts: Options,
     config: Annotated[
@@ -56,15 +56,15 @@ def status(
     """Per stage: how many jobs are done, missing, failed (or corrupt)."""
     from coroboree import api
 
-    if config is None:
-        st = opts.open_store()
+    if config is None:  # what the store holds: nothing to say about a store that is not there
+        st = api.existing_store(opts.open_store())
         store_summary(st.root, st.summary(verify))
         return
     cfg, st = opts.config(config)
     pipeline_status(cfg.name, st.root, api.pipeline_status(cfg, st, verify))
 
 
-@command("dag")
+@command("dag", store="reports")
 def dag(
     opts: Options,
     config: ConfigArg,
@@ -74,10 +74,10 @@ def dag(
     from coroboree import api
 
     cfg, st = opts.config(config)
-    dag_graph(cfg.name, api.pipeline_dag(cfg, st), dot)
+    dag_graph(cfg.name, st.root, api.pipeline_dag(cfg, st), dot)
 
 
-@command("report")
+@command("report", store="reads")
 def report(
     opts: Options,
     out: Annotated[
@@ -87,7 +87,9 @@ def report(
     """Write the HTML report (the study's figures and statistics) for every pair sweep in the store."""
     from coroboree import api
 
-    echo(f"report: {api.build_report(opts.open_store(), out, must_exist=True)}")
+    st = opts.open_store()
+    index = api.build_report(st, out, TqdmProgress(), must_exist=True)
+    echo(f"report: {index} (from store {st.root})")
 
 
 def sweep_line(r: Any) -> str:
@@ -112,7 +114,7 @@ def store_summary(root: Any, rows: list[dict[str, Any]]) -> None:
 
 def pipeline_status(name: str, root: Any, rows: list[dict[str, Any]]) -> None:
     """``coro status CONFIG``: per stage its jobs, done, missing, failed and corrupt."""
-    echo(f"{name} in store {root}")
+    echo(f"{name} in store {store_label(root)}")
     echo(f"{'stage':18s} {'jobs':>5s} {'done':>5s} {'missing':>8s} {'failed':>7s} {'corrupt':>8s}")
     for row in rows:
         echo(
@@ -121,9 +123,11 @@ def pipeline_status(name: str, root: Any, rows: list[dict[str, Any]]) -> None:
         )
 
 
-def dag_graph(name: str, rows: list[dict[str, Any]], dot: bool) -> None:
-    """``coro dag``: the stages, their jobs and input edges (text, or Graphviz with ``dot``)."""
+def dag_graph(name: str, root: Any, rows: list[dict[str, Any]], dot: bool) -> None:
+    """``coro dag``: the stages, their jobs and input edges (text, or Graphviz with ``dot``),
+    with the store whose jobs are counted as done."""
     if dot:
+        echo(f"// {name} in store {store_label(root)}")
         echo(f'digraph "{name}" {{')
         echo("  rankdir=LR; node [shape=box];")
         for row in rows:
@@ -133,7 +137,8 @@ def dag_graph(name: str, rows: list[dict[str, Any]], dot: bool) -> None:
                 echo(f'  "{src}" -> "{row["stage"]}" [label="{n}"];')
         echo("}")
         return
-    echo(f"{name}: stages, jobs (done/all), job kind, inputs (edges from each stage)")
+    echo(f"{name} in store {store_label(root)}")
+    echo("stages, jobs (done/all), job kind, inputs (edges from each stage)")
     for row in rows:
         kinds = ",".join(row["kinds"]) or "-"
         inputs = ", ".join(f"{src} ×{n}" for src, n in row["inputs"].items()) or "-"

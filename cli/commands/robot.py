@@ -97,8 +97,7 @@ def learn(
     else:
         out = api.learn_pair(cfg, st, teacher, learner, gamma)
     learn_row(out.row, gamma)
-    if teacher_wav is not None:
-        echo(f"pair job {out.pair_key[:12]} (hear it: coro sonify {out.pair_key[:12]} --out F)")
+    echo(f"pair job {out.pair_key[:12]} (hear it: coro sonify {out.pair_key[:12]} --out F)")
     if plot is not None:
         from coroboree.report.pairplot import plot_pair
 
@@ -143,9 +142,40 @@ LEARN_MEASURES = (
 )
 
 
+PROTOCOL_ENDS = {
+    "learned": "every stage ran (sync, feedback learning, self-synchronised walk)",
+    "no_delays": "stopped after sync (no feedback delay was learned)",
+}
+VERDICT_STAGES = (("sync", "sync success", "x_S"), ("learn", "learned success", "x_L"))
+
+
+def verdict_lines(row: dict[str, Any]) -> list[str]:
+    """The study's two verdicts for one pair, by the analysis rule (``row_success``): a stage
+    succeeds when its gait is closer to the teacher's input than to the learner's free gait,
+    d(x, x_F) > d(x, z_T)."""
+    from coroboree.method.analysis import row_success
+
+    lines = []
+    for stage, name, x in VERDICT_STAGES:
+        ok = row_success(row, stage)
+        free, target = row.get(f"d_{stage}_free"), row.get(f"d_{stage}_target")
+        if ok is None:
+            lines.append(f"  {name:16s} no   (the stage did not run)")
+            continue
+        sign = ">" if ok else "≤"
+        lines.append(
+            f"  {name:16s} {'yes' if ok else 'no ':4s} d({x}, x_F) {free:.4f} {sign} d({x}, z_T) {target:.4f}"
+        )
+    return lines
+
+
 def learn_row(row: dict[str, Any], gamma: float) -> None:
-    """``coro learn``: a pair's outcome, its measures (periods in s), weights and thresholds."""
-    echo(f"{row['teacher']} -> {row['learner']}  Γ={gamma:g}  status: {row['status']}")
+    """``coro learn``: a pair's outcome (the protocol's end and the study's two verdicts), its
+    measures (periods in s), weights and thresholds."""
+    end = PROTOCOL_ENDS.get(row["status"], row["status"])
+    echo(f"{row['teacher']} -> {row['learner']}  Γ={gamma:g}  protocol: {end}")
+    for line in verdict_lines(row):
+        echo(line)
     for k in LEARN_MEASURES:
         v = row.get(k)
         echo(f"  {k:18s} {'–' if v is None else f'{v:.4f}'}")

@@ -11,17 +11,19 @@ from coroboree.cli.app import JsonOpt, Options, command
 from coroboree.cli.output import echo
 
 
-@command("why")
+@command("why", store="reads")
 def why(
     opts: Options, key: Annotated[str, typer.Argument(help="A job key or its first characters.")]
 ) -> None:
     """Print a job's key ingredients (kind, parameters, input keys, versions) and its state."""
     from coroboree import api
 
-    explanation(api.explain(opts.open_store(), key))
+    st = opts.open_store()
+    echo(f"store {st.root}")
+    explanation(api.explain(st, key))
 
 
-@command("sql")
+@command("sql", store="reads")
 def sql(
     opts: Options,
     query: Annotated[
@@ -53,14 +55,16 @@ def sql(
     if schema:
         infos = api.sql_schema(st, left_out)
         sql_left_out(left_out)
+        if not json_out:
+            echo(f"store {st.root}")
         sql_schema(infos, json_out)
         return
     table = api.sql_query(st, query, left_out)
     sql_left_out(left_out)
-    sql_result(table, "json" if json_out else "csv" if csv_out else "table")
+    sql_result(table, "json" if json_out else "csv" if csv_out else "table", st.root)
 
 
-@command("gc")
+@command("gc", store="reads")
 def gc(
     opts: Options,
     configs: Annotated[
@@ -165,8 +169,9 @@ def _csv_cell(value: Any) -> Any:
     return value
 
 
-def sql_result(table: Any, style: str = "table") -> None:
-    """``coro sql``: a query's rows (a pyarrow Table) as an aligned table, CSV or JSON records."""
+def sql_result(table: Any, style: str = "table", root: Any = None) -> None:
+    """``coro sql``: a query's rows (a pyarrow Table) as an aligned table (its last line naming
+    the store ``root``), CSV or JSON records."""
     import pyarrow as pa
 
     names = table.column_names
@@ -204,7 +209,8 @@ def sql_result(table: Any, style: str = "table") -> None:
         echo("  ".join("-" * w for w in widths))
         for c in cells:
             echo(line(c))
-    echo(f"({len(rows)} row{'' if len(rows) == 1 else 's'})")
+    where = f" from store {root}" if root is not None else ""
+    echo(f"({len(rows)} row{'' if len(rows) == 1 else 's'}{where})")
 
 
 def sql_schema(infos: list[Any], as_json: bool = False) -> None:

@@ -14,13 +14,24 @@ from coroboree.cli.output import echo
 def import_legacy(
     opts: Options,
     path: Annotated[
-        Path, typer.Argument(help="The study's data folder, laid out as ../shared/legacy.")
-    ],
+        Path | None,
+        typer.Argument(
+            help="The study's data folder (paper2_data/, hexdata/, paper4_data/); default: "
+            "legacy/ under $CORO_SHARED, the study's data root.",
+            show_default=False,
+        ),
+    ] = None,
 ) -> None:
     """Import the study's 36 published robots and its pair sweeps into the store."""
     from coroboree import api
+    from coroboree.errors import CoroError
+    from coroboree.study.data import legacy_folder, missing_data_hint
 
     st = opts.open_store()
+    if path is None:
+        path = legacy_folder()
+        if not path.is_dir():
+            raise CoroError(missing_data_hint(path))
     result = api.import_legacy(path, st)
     echo(f"robots: {result.n_robots} ({result.robots_key[:12]})")
     for gamma, key in result.sweeps:
@@ -30,17 +41,19 @@ def import_legacy(
     )
 
 
-@command("analyze")
+@command("analyze", store="reads")
 def analyze(opts: Options, json_out: JsonOpt = False) -> None:
     """METHOD §7's statistics for every pair sweep in the store."""
     import json
 
     from coroboree import api
 
-    results = api.analyze(opts.open_store())
+    st = opts.open_store()
+    results = api.analyze(st)
     if json_out:
         echo(json.dumps([r.to_dict() for r in results], indent=1))
     else:
+        echo(f"store {st.root}")
         stats_table(results)
 
 

@@ -117,7 +117,7 @@ class PairsResult:
 def check_gammas(gammas: tuple[float, ...]) -> None:
     for g in gammas:
         if not (g > 0 and math.isfinite(g)):
-            raise CoroError(f"Γ must be a positive finite number, got {g}")
+            raise CoroError(f"Γ: expected a number > 0, got {g!r}")
 
 
 def run_pairs(

@@ -104,7 +104,7 @@ def run_pipeline(
         lines.append(line)
         progress.note(line)
 
-    legacy = Path(cfg.robots.legacy_path)
+    legacy = cfg.robots.legacy_folder()
     if legacy.is_dir():  # the study's published sweeps, for the report's comparison
         imp = import_legacy(legacy, store)
         say(f"import-legacy: {len(imp.written)} written, {len(imp.skipped)} already done")
@@ -122,5 +122,5 @@ def run_pipeline(
                 f"{s.traces.already_done} already done, {len(s.traces.failed)} failed"
             )
     stats = analyze(store, progress)
-    path = build_report(store, report_dir or Path("report") / cfg.name)
+    path = build_report(store, report_dir or Path("report") / cfg.name, progress)
     return RunResult(tuple(lines), pairs, path, stats)

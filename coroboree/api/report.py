@@ -25,9 +25,11 @@ def _report_sweep(sw: StoredSweep, pair_keys: dict[tuple[str, str], str]) -> Swe
 def report_inputs(store: Store, progress: Progress = SILENT) -> ReportInputs:
     """Every pair sweep with its analysis job run (one corrupt table costs only its section),
     the pair keys of ours, and the sound sweeps."""
+    progress.note("report: gathering the store's pair sweeps (analysing those not yet analysed)")
     found, notes = store_sweeps(store, skip_unreadable=True, progress=progress)
     keys = pair_keys_by_sweep(store, found)
     sweeps = [_report_sweep(sw, keys.get(sw.rec.key, {})) for sw in found]
+    progress.note("report: gathering the store's sound sweeps")
     sounds, sound_notes = stored_sound_sweeps(store)
     return ReportInputs(sweeps, notes, sounds, sound_notes)
 
@@ -36,8 +38,9 @@ def build_report(
     store: Store, out_dir: Path, progress: Progress = SILENT, must_exist: bool = False
 ) -> Path:
     """``coro report``: index.html and its figures in ``out_dir`` for every sweep in the store
-    (their analysis jobs run where missing); returns the path of index.html. ``must_exist``:
-    a store folder that does not exist is an error (the CLI's check), not an empty report."""
+    (their analysis jobs run where missing); returns the path of index.html. ``progress``
+    hears what it gathers and each figure it draws. ``must_exist``: a store folder that does
+    not exist is an error (the CLI's check), not an empty report."""
     if must_exist:
         existing_store(store)
-    return render_report(store, Path(out_dir), report_inputs(store, progress))
+    return render_report(store, Path(out_dir), report_inputs(store, progress), progress)

@@ -37,7 +37,7 @@ def simulate(
 ) -> SimResult:
     """Run one robot freely (no filter input) for ``seconds`` on the config's body."""
     from coroboree.method.gaits import summarise
-    from coroboree.pipeline.robotsets import find_robot
+    from coroboree.pipeline.robotsets import robot_or_import
     from coroboree.robot.control.params import seconds_to_frames
     from coroboree.robot.robot import assemble
     from coroboree.robot.sim.episode import run_episode
@@ -47,7 +47,7 @@ def simulate(
     n = seconds_to_frames(seconds)
     if n < 2:
         raise CoroError(f"{seconds} s is shorter than two 15 ms frames")
-    robot = find_robot(store, robot_ref)
+    robot = robot_or_import(cfg, store, robot_ref)
     body_params = cfg.body(robot.morphology)
     ctl, body = assemble(robot, body_params)
     traj = run_episode(

@@ -19,7 +19,10 @@ if TYPE_CHECKING:  # DuckDB is imported only by the sql commands
 def existing_store(store: Store) -> Store:
     """``store`` when its root folder exists; else the one-line error every command gives."""
     if not store.root.is_dir():
-        raise CoroError(f"the store {store.root} does not exist")
+        raise CoroError(
+            f"the store {store.root} does not exist: nothing has run there "
+            "(give --store DIR or set $CORO_STORE)"
+        )
     return store
 
 

@@ -86,6 +86,28 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+# The config keys that name a folder: a relative value is read from the config file's folder
+# (not the working directory), so a config means the same from anywhere.
+PATH_KEYS = (("store",), ("robots", "legacy_path"))
+
+
+def _resolve_paths(data: dict[str, Any], folder: Path) -> None:
+    """Make the relative folder paths of one file's table absolute against ``folder``."""
+    for keys in PATH_KEYS:
+        table = data
+        for k in keys[:-1]:
+            table = table.get(k) if isinstance(table.get(k), dict) else None
+            if table is None:
+                break
+        if table is None:
+            continue
+        value = table.get(keys[-1])
+        if isinstance(value, str) and value and not Path(value).expanduser().is_absolute():
+            table[keys[-1]] = str((folder / value).resolve())
+        elif isinstance(value, str) and value:
+            table[keys[-1]] = str(Path(value).expanduser())
+
+
 def _read_toml(
     path: Path, seen: tuple[Path, ...] = (), bodies_optional: bool = False
 ) -> dict[str, Any]:
@@ -101,6 +123,7 @@ def _read_toml(
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{path}: malformed TOML ({exc})") from None
+    _resolve_paths(data, path.parent)
     if "bodies_from" in data and "bodies" in data:
         raise ConfigError(f"{path}: give either bodies_from or a [bodies] table, not both")
     own_bodies_from = data.get("bodies_from")

@@ -4,6 +4,7 @@ learn) and ``[protocol]`` (the learning protocol, METHOD §6; seconds per stage,
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 
 from coroboree.errors import check_setting
 from coroboree.robot.control.params import seconds_to_frames
@@ -33,10 +34,20 @@ class RunnerConfig:
 @dataclass(frozen=True)
 class RobotsConfig:
     """Which robots learn from each other: "evolved" (this config's evolution), "legacy" (the
-    study's 36) or "study" (the study's 31: the 36 less the study's own foot-draggers)."""
+    study's 36) or "study" (the study's 31: the 36 less the study's own foot-draggers).
+
+    ``legacy_path``: the study's data folder; empty means ``legacy/`` under the data root
+    (``$CORO_SHARED``, :mod:`coroboree.study.data`). A relative path in a TOML file is read
+    from that file's folder."""
 
     source: str = "evolved"
-    legacy_path: str = "../shared/legacy"
+    legacy_path: str = ""
+
+    def legacy_folder(self) -> Path:
+        """The study's data folder this config reads."""
+        from coroboree.study.data import legacy_folder
+
+        return Path(self.legacy_path) if self.legacy_path else legacy_folder()
 
     def validate(self, key: str) -> None:
         check_setting(

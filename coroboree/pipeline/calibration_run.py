@@ -60,7 +60,7 @@ def run_calibrate(
 
     if morphology is not None and morphology not in cal.MORPHS:
         raise CoroError(f"--morphology must be quad or hex, got {morphology!r}")
-    legacy = Path(cfg.robots.legacy_path)
+    legacy = cfg.robots.legacy_folder()
     robots_key = import_robots(legacy, store)  # genotypes only: no pair table is read
     study = cal.import_study_free_runs(legacy, store)
     reports = []
@@ -139,7 +139,7 @@ def calibrated_toml(overrides: dict[str, dict[str, Any]], header: list[str]) -> 
 
 def study_targets(cfg: ExperimentConfig, store: Store) -> StudyFreeRuns:
     """The study's free-run measures (imported from the config's legacy folder if needed)."""
-    study_spec = cal.import_study_free_runs(Path(cfg.robots.legacy_path), store)
+    study_spec = cal.import_study_free_runs(cfg.robots.legacy_folder(), store)
     return cal.load_study_targets(store, study_spec.key)
 
 

@@ -7,6 +7,7 @@ so that ``robot/`` stays free of the store.
 
 from __future__ import annotations
 
+import difflib
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -16,6 +17,7 @@ from coroboree.pipeline.legacy_import import import_legacy, study_robot_ids
 from coroboree.robot.robot import Robot, load_robot_file, robot_from_genes
 from coroboree.store import schemas
 from coroboree.store.store import Store
+from coroboree.study.data import missing_data_hint
 
 if TYPE_CHECKING:
     from coroboree.config import ExperimentConfig
@@ -48,21 +50,40 @@ def robots_in_store(store: Store, kinds: tuple[str, ...] = ROBOT_TABLE_KINDS) ->
     return sorted(out.values(), key=lambda r: (r.morphology != "quad", r.robot_id))
 
 
-def find_robot(store: Store, ref: str) -> Robot:
-    """A robot by id in the store, or from a genotype file path."""
+def find_robot(store: Store, ref: str, legacy: Path | None = None) -> Robot:
+    """A robot by id in the store, or from a genotype file path. ``legacy``: the study's data
+    folder the caller would have imported from, named in the error when it is missing."""
     path = Path(ref)
     if path.suffix == ".json" or path.exists():
         return load_robot_file(path)
     robots = {r.robot_id: r for r in robots_in_store(store)}
     if ref not in robots:
-        known = ", ".join(sorted(robots)[:6])
-        hint = (
-            f" (known: {known}, …)"
-            if robots
-            else " (the store has no robots: run 'coro import-legacy')"
+        raise CoroError(
+            f"unknown robot {ref!r} in the store {store.root}{_robot_hint(ref, robots, legacy)}"
         )
-        raise CoroError(f"unknown robot {ref!r} in the store {store.root}{hint}")
     return robots[ref]
+
+
+def _robot_hint(ref: str, robots: dict[str, Robot], legacy: Path | None) -> str:
+    """What to say after "unknown robot": the closest known ids, or where robots come from."""
+    if robots:
+        padded = re.sub(r"_(\d)$", r"_0\1", ref)  # quad_1 → quad_01
+        close = [padded] if padded in robots else []
+        close = close or difflib.get_close_matches(ref, list(robots), n=3, cutoff=0.6)
+        if close:
+            return " (did you mean " + " or ".join(repr(c) for c in close) + "?)"
+        known = ", ".join(sorted(robots)[:6])
+        return f" (known: {known}{', …' if len(robots) > 6 else ''})"
+    if legacy is not None and not legacy.is_dir():
+        return f": the store has no robots, and {missing_data_hint(legacy)}"
+    return " (the store has no robots: run 'coro import-legacy PATH' or 'coro run CONFIG')"
+
+
+def _legacy_or_fail(legacy: Path) -> Path:
+    """``legacy`` when it is a folder, else an error saying where the data were looked for."""
+    if not legacy.is_dir():
+        raise CoroError(missing_data_hint(legacy))
+    return legacy
 
 
 def study_robots(store: Store, legacy_path: Path, kept_only: bool) -> list[Robot]:
@@ -70,7 +91,7 @@ def study_robots(store: Store, legacy_path: Path, kept_only: bool) -> list[Robot
     ``kept_only`` its 31: the 36 less its own foot-draggers, by its published mean inputs."""
     robots = robots_in_store(store, LEGACY_KIND)
     if not robots:
-        import_legacy(Path(legacy_path), store)
+        import_legacy(_legacy_or_fail(Path(legacy_path)), store)
         robots = robots_in_store(store, LEGACY_KIND)
     if not kept_only:
         return robots
@@ -95,7 +116,7 @@ def listed_robots(store: Store, legacy_path: Path, source: str) -> list[Robot]:
     legacy = Path(legacy_path)
     if not robots_in_store(store, LEGACY_KIND) and legacy.is_dir():
         import_legacy(legacy, store)  # the study's robots are a pure import: make them available
-    return [find_robot(store, i) for i in ids]
+    return [find_robot(store, i, legacy) for i in ids]
 
 
 def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) -> list[Robot]:
@@ -103,7 +124,7 @@ def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) ->
     less its own foot-draggers, by its published mean inputs), 'evolved', or robot ids a,b,c."""
     source = source or cfg.robots.source
     if source in ("legacy", "study"):
-        return study_robots(store, Path(cfg.robots.legacy_path), kept_only=source == "study")
+        return study_robots(store, cfg.robots.legacy_folder(), kept_only=source == "study")
     if source == "evolved":
         robots = robots_in_store(store, (schemas.EVOLVED_ROBOTS.name,))
         if not robots:
@@ -112,21 +133,23 @@ def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) ->
                 "(run 'coro evolve', 'coro select' and 'coro filter-evolve')"
             )
         return robots
-    return listed_robots(store, Path(cfg.robots.legacy_path), source)
+    return listed_robots(store, cfg.robots.legacy_folder(), source)
 
 
 def robot_or_import(cfg: ExperimentConfig, store: Store, ref: str) -> Robot:
     """A robot by id or genotype file; an id of the study's (quad_00 … hex_17) not in the store
     imports the study's robots first, when the config's study data folder exists (as
     :func:`robot_set` does)."""
+    legacy = cfg.robots.legacy_folder()
     try:
-        return find_robot(store, ref)
+        return find_robot(store, ref, legacy)
     except CoroError:
-        legacy = Path(cfg.robots.legacy_path)
         study_id = re.fullmatch(r"(quad|hex)_\d\d", ref) is not None
         if not study_id or robots_in_store(store, LEGACY_KIND):
             raise
         if not legacy.is_dir():
-            raise
+            raise CoroError(
+                f"unknown robot {ref!r} in the store {store.root}: {missing_data_hint(legacy)}"
+            ) from None
     import_legacy(legacy, store)
-    return find_robot(store, ref)
+    return find_robot(store, ref, legacy)

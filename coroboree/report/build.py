@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from coroboree.report.culture import culture_section
-from coroboree.report.render import Renderer
+from coroboree.report.render import QUIET, Notes, Renderer
 from coroboree.report.replication_section import replication_section
 from coroboree.report.sound import sound_section
 from coroboree.report.stats_tables import gamma_section, statistics_section
@@ -53,8 +53,11 @@ def report_order(sweeps: list[Sweep]) -> list[Sweep]:
     return sorted(sweeps, key=lambda s: (order.get(s.rec.kind, 99), s.config, s.gamma, s.rec.key))
 
 
-def render_report(store: Store, out_dir: Path, inputs: ReportInputs) -> Path:
-    """Write index.html and its PNG figures into ``out_dir``; returns the path of index.html."""
+def render_report(
+    store: Store, out_dir: Path, inputs: ReportInputs, progress: Notes = QUIET
+) -> Path:
+    """Write index.html and its PNG figures into ``out_dir``; returns the path of index.html.
+    ``progress`` hears a line per part of the report (each sweep) and per figure drawn."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     sweeps, load_notes = report_order(inputs.sweeps), list(inputs.notes)
@@ -62,22 +65,28 @@ def render_report(store: Store, out_dir: Path, inputs: ReportInputs) -> Path:
         str(rec.ingredients.get("inputs", {}).get("pair", "")): rec
         for rec in store.iter_records(schemas.PAIR_TRACE_KIND.name)
     }
-    render = Renderer(out_dir)
+    render = Renderer(out_dir, progress)
+    render.say(f"{len(sweeps)} pair sweep(s) gathered; the statistics tables")
     toc: list[tuple[str, str]] = [("statistics", "Statistics: the paper, the study's data, ours")]
     body = [statistics_section(sweeps)]
     if any(s.study_robots and not s.legacy for s in sweeps):
         toc.append(("replication", "Replication: our sweeps over the study's robots"))
+        render.section("replication: our sweeps against the study's")
         body.append(replication_section(sweeps, render))
     toc.append(("gamma", "Fig. 6B: dependence on Γ"))
+    render.section("dependence on Γ")
     body.append(gamma_section(sweeps, render))
-    for s in sweeps:
+    for i, s in enumerate(sweeps, 1):
         toc.append((s.anchor, s.label[0].upper() + s.label[1:]))
+        render.section(f"sweep {i}/{len(sweeps)}: {s.label} ({s.rec.kind} {s.rec.key[:8]})")
         body.append(sweep_section(store, s, traces, render))
+    render.section("beyond the paper: chains and societies")
     culture_html = culture_section(store, render, load_notes)
     if culture_html:
         toc.append(("culture", "Beyond the paper: chains and societies"))
         body.append(culture_html)
     load_notes += inputs.sound_notes
+    render.section("beyond the paper: learning from sound")
     sound_html = sound_section(
         inputs.sound_sweeps, render, bool(inputs.sound_sweeps or inputs.sound_notes)
     )
@@ -95,6 +104,7 @@ def render_report(store: Store, out_dir: Path, inputs: ReportInputs) -> Path:
         meta += "".join(f'<div class="skipped">{esc(n)}</div>' for n in notes)
     html = page("Social learning of robot gaits: pair-sweep report", meta, toc, "".join(body))
     index = out_dir / "index.html"
+    render.say(f"writing {index} ({render.drawn} figure(s) drawn, {render.skipped} not drawn)")
     tmp = out_dir / f".index.html.{os.getpid()}"
     tmp.write_text(html, encoding="utf-8")
     os.replace(tmp, index)

@@ -76,11 +76,23 @@ def resolve_root(store: str | os.PathLike[str] | None) -> Path:
     return Path(os.environ.get(STORE_ENV) or DEFAULT_STORE)
 
 
+def check_root(root: Path) -> None:
+    """Raise a StoreError when ``root`` (or the nearest of its folders that exists) is not a
+    folder: a store is a folder, and nothing could be written under a file."""
+    for path in (root, *root.parents):
+        if path.exists():
+            if not path.is_dir():
+                where = "is" if path == root else f"is under {path}, which is"
+                raise StoreError(f"the store {root} {where} a file, not a folder")
+            return
+
+
 class Store:
     """A store root on disk. Creating it creates nothing until the first write."""
 
     def __init__(self, root: str | os.PathLike[str] | None = None) -> None:
         self.root = resolve_root(root)
+        check_root(self.root)
         self._states = StateRecords(self.root)
 
     # Paths -------------------------------------------------------------

@@ -59,5 +59,5 @@ def test_a_bad_physics_setting_is_one_line_and_no_store(config, tmp_path):
         lines = r.stderr.strip().splitlines()
         assert len(lines) == 1 and lines[0].startswith("coro: error:") and words in lines[0]
     r = coro("bench", "gaits", "--config", str(config), "--store", str(store), "--replicates", "0")
-    assert r.returncode == 1 and "--replicates must be in [1, ∞)" in r.stderr
+    assert r.returncode == 2 and "'--replicates': expected a whole number ≥ 1" in r.stderr
     assert not store.exists()

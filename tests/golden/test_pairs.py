@@ -14,7 +14,7 @@ from coroboree.config import RunnerConfig, load_config
 from coroboree.pipeline import pairs
 from coroboree.store.schemas import PAIRS
 from coroboree.store.store import Store
-from tests.conftest import coro
+from tests.conftest import assert_usage_error, coro
 
 pytestmark = pytest.mark.golden
 
@@ -124,13 +124,7 @@ def test_learn_one_pair_with_its_figure(config, tmp_path):
     [
         (["pairs", "{cfg}", "--robots", "quad_01,nobody"], "unknown robot 'nobody'"),
         (["pairs", "{cfg}", "--robots", "quad_01,quad_01"], "lists a robot twice"),
-        (["pairs", "{cfg}", "--robots", ROBOTS, "--gamma", "0"], "Γ must be a positive finite"),
-        (["pairs", "{cfg}", "--robots", ROBOTS, "--gamma", "ten"], "--gamma expects numbers"),
         (["learn", "quad_01", "quad_01", "--config", "{cfg}"], "the same robot"),
-        (
-            ["learn", "quad_01", "hex_03", "--config", "{cfg}", "--gamma", "-1"],
-            "--gamma must be in (0, ∞)",
-        ),
     ],
 )
 def test_bad_input_is_one_line(config, tmp_path, args, needle):
@@ -141,3 +135,11 @@ def test_bad_input_is_one_line(config, tmp_path, args, needle):
         and len(r.stderr.strip().splitlines()) == 1
         and "Traceback" not in r.stderr
     )
+
+
+def test_bad_gamma_is_the_same_usage_error_in_pairs_and_learn(config, tmp_path):
+    for value in ("0", "ten", "-1"):
+        for args in (["pairs", str(config), "--robots", ROBOTS], ["learn", "quad_01", "hex_03"]):
+            r = coro(*args, "--gamma", value, "--store", str(tmp_path / "s"))
+            assert_usage_error(r, f"'--gamma': expected a number > 0, got '{value}'")
+    assert not (tmp_path / "s").exists()

@@ -10,34 +10,22 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import coro
+from tests.conftest import TINY_EVOLUTION, coro
 from tests.unit.test_report import check_report
 
 pytestmark = pytest.mark.slow
 
-TINY = """
+TINY = (
+    """
 name = "tiny"
 seed = 3
 
 [robots]
 source = "evolved"
 legacy_path = "no-such-folder"
-
-[evolution]
-runs = 1
-population = 12
-generations = 4
-partitions = 2
-evaluations = 1
-final_evaluations = 2
-stage_seconds = 3.0
-
-[filter_evolution]
-population = 10
-generations = 2
-partitions = 3
-seconds = 8.0
-
+"""
+    + TINY_EVOLUTION
+    + """
 [protocol]
 seconds = 20.0
 gammas = [5.0, 10.0]
@@ -46,6 +34,7 @@ gammas = [5.0, 10.0]
 backend = "loky"
 workers = 2
 """
+)
 
 PER_SWEEP = ("fig2", "fig2-unsorted", "fig3", "fig4", "fig5", "fig6a", "pair0")
 

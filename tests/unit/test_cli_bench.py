@@ -130,9 +130,9 @@ def test_a_name_takes_only_its_own_options(tmp_path, calls, args):
 @pytest.mark.parametrize("args", [["bench", "frobnicate"], ["bench", "--json", "frobnicate"]])
 def test_an_unknown_name_is_one_error_line(tmp_path, calls, args):
     r = invoke(tmp_path, *args)
-    assert r.exit_code == 1
+    assert r.exit_code == 2  # a usage error, like an unknown command
     assert r.output == (
-        "coro: error: unknown benchmark 'frobnicate'; "
-        "expected 'bodies', 'pairs', 'evolve', 'generation' or 'gaits'\n"
+        "coro: usage error: unknown benchmark 'frobnicate'; "
+        "expected 'bodies', 'pairs', 'evolve', 'generation' or 'gaits' (see 'coro bench --help')\n"
     )
     assert not calls

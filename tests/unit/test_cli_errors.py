@@ -7,7 +7,13 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import assert_one_line_error, coro, random_genotypes, snapshot
+from tests.conftest import (
+    assert_one_line_error,
+    assert_usage_error,
+    coro,
+    random_genotypes,
+    snapshot,
+)
 
 
 @pytest.fixture(scope="module")
@@ -89,7 +95,9 @@ def test_unreachable_scheduler(tmp_path, robots):
 
 def test_missing_store(tmp_path):
     assert_one_line_error(coro("report", "--store", str(tmp_path / "nope")), "does not exist")
-    assert_one_line_error(coro("analyze", "--store", str(tmp_path / "nope")), "no pair sweeps")
+    assert_one_line_error(coro("analyze", "--store", str(tmp_path / "nope")), "does not exist")
+    (tmp_path / "empty").mkdir()
+    assert_one_line_error(coro("analyze", "--store", str(tmp_path / "empty")), "no pair sweeps")
     assert not (tmp_path / "nope").exists()
 
 
@@ -117,9 +125,9 @@ def test_sim_bad_robots(tmp_path, robots, store):
     cb, _ = random_genotypes("quad", 3)
     high.write_text(json.dumps({"morphology": "quad", "cpg_body": [12] + cb[1:]}))
     assert_one_line_error(coro("sim", str(high), "--store", str(store)), "outside 0..10")
-    assert_one_line_error(
+    assert_usage_error(
         coro("sim", str(robots[0]), "--seconds", "0", "--store", str(store)),
-        "--seconds must be in (0, ∞), got 0",
+        "Invalid value for '--seconds': expected a number > 0, got '0'",
     )
     assert snapshot(store) == before
 
@@ -135,33 +143,46 @@ def test_sim_prints_the_summary(robots, tmp_path):
     assert png.read_bytes()[:4] == b"\x89PNG"
 
 
+NUMBER = "expected a number > 0, got"
+WHOLE = "expected a whole number ≥ 1, got"
+
+
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["sim", "quad_01", "--drive", "nan"], "--drive must be a finite number, got nan"),
-        (["sim", "quad_01", "--drive", "inf"], "--drive must be a finite number"),
-        (["sim", "quad_01", "--drive", "2.5"], "--drive must be in (0, 2]"),
-        (["sim", "quad_01", "--drive", "0"], "--drive must be in (0, 2]"),
-        (["sim", "quad_01", "--seconds", "-3"], "--seconds must be in (0, ∞)"),
-        (["sim", "quad_01", "--seconds", "-inf"], "--seconds must be a finite number"),
-        (["sim", "quad_01", "--direction", "nan"], "--direction must be a finite number"),
-        (["sim", "quad_01", "--seed", "-1"], "--seed must be in [0, ∞)"),
-        (["learn", "quad_01", "hex_03", "--gamma", "nan"], "--gamma must be a finite number"),
-        (["learn", "quad_01", "hex_03", "--gamma", "-10"], "--gamma must be in (0, ∞)"),
-        (["pairs", "configs/quick.toml", "--gamma", "10,inf"], "Γ must be a positive finite"),
-        (["pairs", "configs/quick.toml", "--gamma", "nan"], "Γ must be a positive finite"),
-        (["pairs", "configs/quick.toml", "--workers", "0"], "--workers must be in [1, ∞)"),
-        (["bench", "pairs", "--pairs", "0"], "--pairs must be in [1, ∞)"),
-        (["bench", "bodies", "--seconds", "nan"], "--seconds must be a finite number"),
-        (["bench", "physics", "--seconds", "nan"], "--seconds must be a finite number"),
-        (["bench", "--seconds", "-1"], "--seconds must be in (0, ∞)"),
-        (["bench", "--pairs", "0", "pairs"], "--pairs must be in [1, ∞)"),
+        (["sim", "quad_01", "--drive", "nan"], "'--drive': expected a number in (0, 2], got 'nan'"),
+        (["sim", "quad_01", "--drive", "inf"], "'--drive': expected a number in (0, 2], got 'inf'"),
+        (["sim", "quad_01", "--drive", "2.5"], "'--drive': expected a number in (0, 2], got '2.5'"),
+        (["sim", "quad_01", "--drive", "0"], "'--drive': expected a number in (0, 2], got '0'"),
+        (["sim", "quad_01", "--seconds", "-3"], f"'--seconds': {NUMBER} '-3'"),
+        (["sim", "quad_01", "--seconds", "-inf"], f"'--seconds': {NUMBER} '-inf'"),
+        (["sim", "quad_01", "--direction", "nan"], "'--direction': expected a finite number"),
+        (["sim", "quad_01", "--seed", "-1"], "'--seed': expected a whole number ≥ 0, got '-1'"),
+        (["sim", "quad_01", "--seed", "1.5"], "'--seed': expected a whole number ≥ 0, got '1.5'"),
+        (["learn", "quad_01", "hex_03", "--gamma", "nan"], f"'--gamma': {NUMBER} 'nan'"),
+        (["learn", "quad_01", "hex_03", "--gamma", "-10"], f"'--gamma': {NUMBER} '-10'"),
+        (["learn", "quad_01", "hex_03", "--gamma", "abc"], f"'--gamma': {NUMBER} 'abc'"),
+        (["pairs", "configs/quick.toml", "--gamma", "abc"], f"'--gamma': {NUMBER} 'abc'"),
+        (["pairs", "configs/quick.toml", "--gamma", "10,inf"], f"'--gamma': {NUMBER} 'inf'"),
+        (["pairs", "configs/quick.toml", "--gamma", "nan"], f"'--gamma': {NUMBER} 'nan'"),
+        (["pairs", "configs/quick.toml", "--gamma", "5,,10"], f"'--gamma': {NUMBER} ''"),
+        (["pairs", "configs/quick.toml", "--workers", "0"], f"'--workers': {WHOLE} '0'"),
+        (["chain", "configs/chain.toml", "--chains", "0"], f"'--chains': {WHOLE} '0'"),
+        (["society", "configs/society.toml", "--size", "-1"], "'--size': expected a whole"),
+        (["bench", "pairs", "--pairs", "0"], f"'--pairs': {WHOLE} '0'"),
+        (["bench", "bodies", "--seconds", "nan"], f"'--seconds': {NUMBER} 'nan'"),
+        (["bench", "physics", "--seconds", "nan"], f"'--seconds': {NUMBER} 'nan'"),
+        (["bench", "--seconds", "-1"], f"'--seconds': {NUMBER} '-1'"),
+        (["bench", "--pairs", "0", "pairs"], f"'--pairs': {WHOLE} '0'"),
         (["bench", "frobnicate"], "unknown benchmark 'frobnicate'"),
+        (["frobnicate"], "No such command 'frobnicate'"),
+        (["sim", "quad_01", "--bogus"], "No such option: --bogus"),
     ],
 )
-def test_numbers_that_are_not_numbers_are_refused_before_any_work(tmp_path, args, needle):
+def test_bad_option_values_are_one_usage_error_before_any_work(tmp_path, args, needle):
+    """The same mistake gets the same words and exit code 2 in every command."""
     store = tmp_path / "store"
-    assert_one_line_error(coro(*args, "--store", str(store)), needle)
+    assert_usage_error(coro(*args, "--store", str(store)), needle)
     assert not store.exists()  # nothing was written, not even the store's folder
 
 

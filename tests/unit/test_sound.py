@@ -17,7 +17,14 @@ from coroboree.pipeline import sound
 from coroboree.robot.control.params import FRAME_SECONDS
 from coroboree.store import schemas
 from coroboree.store.store import Store
-from tests.conftest import REPO, assert_one_line_error, coro, random_genotypes, snapshot
+from tests.conftest import (
+    REPO,
+    assert_one_line_error,
+    assert_usage_error,
+    coro,
+    random_genotypes,
+    snapshot,
+)
 
 SHORT_CONFIG = "[protocol]\nseconds = 10.0\ngammas = [10.0]\n[runner]\nbackend = 'sequential'\n"
 
@@ -279,10 +286,11 @@ def test_errors_are_one_line_and_store_nothing(tmp_path, store_dir, robots):
         (("learn", "--teacher-wav", str(bad), str(robots[0])), "cannot read"),
         (("learn", "--teacher-wav", str(silent), "a", "b"), "give only the LEARNER"),
         (("learn", "quad_01"), "give TEACHER and LEARNER"),
-        (("listen", str(silent), "--impulse", "0"), "must be positive"),
     ]
     for args, needle in cases:
         assert_one_line_error(coro(*args, *s), needle)
+    bad_impulse = coro("listen", str(silent), "--impulse", "0", *s)
+    assert_usage_error(bad_impulse, "'--impulse': expected a number > 0, got '0'")
     assert snapshot(store_dir) == before
     assert not (tmp_path / "x.wav").exists()
 

@@ -177,7 +177,10 @@ def test_cli_table_csv_json(store):
     assert r.exit_code == 0, r.output
     lines = r.stdout.splitlines()
     assert lines[0].split() == ["teacher", "learner", "gamma", "weights", "job_key"]
-    assert lines[2].split()[:3] == ["hex_01", "quad_01", "10"] and lines[-1] == "(3 rows)"
+    assert (
+        lines[2].split()[:3] == ["hex_01", "quad_01", "10"]
+        and lines[-1] == f"(3 rows from store {store.root})"
+    )
 
     r = _coro("--store", str(store.root), q, "--csv")
     assert r.exit_code == 0, r.output
@@ -243,6 +246,6 @@ def test_api_entry_points(store, tmp_path):
     assert infos[0].to_dict()["view"] == "jobs"
     missing = Store(tmp_path / "nowhere")
     for call in (lambda: api.sql_query(missing, "SELECT 1"), lambda: api.sql_schema(missing)):
-        with pytest.raises(CoroError, match=f"^the store {missing.root} does not exist$"):
+        with pytest.raises(CoroError, match=f"^the store {missing.root} does not exist: "):
             call()
     assert api.existing_store(store) is store
