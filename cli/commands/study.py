@@ -42,13 +42,39 @@ def import_legacy(
 
 
 @command("analyze", store="reads")
-def analyze(opts: Options, json_out: JsonOpt = False) -> None:
+def analyze(
+    opts: Options,
+    json_out: JsonOpt = False,
+    against_study: Annotated[
+        bool,
+        typer.Option(
+            "--against-study",
+            help="Instead: each sweep of ours over the study's robots against the study's "
+            "published sweep of the same Γ, pair by pair and robot by robot (Spearman).",
+        ),
+    ] = False,
+) -> None:
     """METHOD §7's statistics for every pair sweep in the store."""
     import json
 
     from coroboree import api
 
     st = opts.open_store()
+    if against_study:
+        found = api.agreements(st)
+        if json_out:
+            echo(json.dumps([a.to_dict() for a in found], indent=1))
+            return
+        from coroboree.method.agreement import agreement_lines
+
+        echo(f"store {st.root}")
+        for a in found:
+            echo(
+                f"\nours (job {a.key[:12]}, config {a.config or '?'}) against the study, Γ = {a.gamma:g} s⁻¹"
+            )
+            for line in agreement_lines(a.result):
+                echo("  " + line)
+        return
     results = api.analyze(st)
     if json_out:
         echo(json.dumps([r.to_dict() for r in results], indent=1))

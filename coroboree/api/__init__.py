@@ -77,7 +77,9 @@ from coroboree.api.store import (
     sql_schema,
 )
 from coroboree.api.study import (
+    SweepAgreement,
     SweepStats,
+    agreements,
     analyze,
     import_legacy,
     pair_sweeps,

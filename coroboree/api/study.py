@@ -66,3 +66,48 @@ def analyze(store: Store, progress: Progress = SILENT) -> list[SweepStats]:
             SweepStats(sw.rec.kind, sw.rec.key, sw.stats, sw.config, sw.robots, sw.study_robots)
         )
     return sorted(results, key=lambda r: (r.kind, r.config, r.stats["gamma"], r.key))
+
+
+@dataclass(frozen=True)
+class SweepAgreement:
+    """One sweep of ours against the study's published sweep at the same Γ
+    (``method.agreement``): each side's measures and the pair- and teacher-level Spearmans."""
+
+    key: str
+    config: str
+    gamma: float
+    result: dict[str, Any]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"key": self.key, "config": self.config, "gamma": self.gamma, **self.result}
+
+
+def agreements(store: Store) -> list[SweepAgreement]:
+    """``coro analyze --against-study``: every sweep of ours over the study's robots against the
+    study's published sweep of the same Γ (both in the store)."""
+    from coroboree.method.agreement import agreement
+
+    found, _ = sweeps.read_sweeps(store, skip_unreadable=False)
+    published = {
+        float(t["gamma"].iloc[0]): t for rec, t in found if rec.kind == "legacy-pairs" and len(t)
+    }
+    if not published:
+        raise CoroError(
+            f"the study's published sweeps are not in the store {store.root} "
+            "(run 'coro import-legacy')"
+        )
+    out = []
+    for rec, table in found:
+        if rec.kind == "legacy-pairs" or not len(table):
+            continue
+        gamma = float(table["gamma"].iloc[0])
+        study = published.get(gamma)
+        if study is None or not set(table["teacher"]) <= set(study["teacher"]):
+            continue
+        config = str(rec.done.get("info", {}).get("config", ""))
+        out.append(SweepAgreement(rec.key, config, gamma, agreement(table, study)))
+    if not out:
+        raise CoroError(
+            f"no sweep of ours over the study's robots at a Γ the study published in {store.root}"
+        )
+    return sorted(out, key=lambda a: (a.config, a.gamma, a.key))

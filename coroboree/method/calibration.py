@@ -25,7 +25,13 @@ The loss is a weighted sum of terms, each 0 when the body matches:
 - ``shape``: per teacher the median over learners of d(x_F, z_T), the distance
   of a learner's free gait from the teacher's signal before any learning:
   (1 − ρ)/2 of ours vs the study's plus half |ln(median ratio)|;
-- ``height``: (1 − ρ)/2 of the free heights (the study's units differ: ranks only).
+- ``height``: (1 − ρ)/2 of the free heights (the study's units differ: ranks only);
+- ``dragger_set`` (optional, off unless a config weights it): how many robots are on the
+  wrong side of the study's own rule (mean input ≤ 0.5): a study dragger that walks or a study
+  walker that drags, each counting 1. With a large weight (``calibration.weights.dragger_set``,
+  e.g. 4, several times a whole loss) it makes the study's robot set a near-hard constraint:
+  a candidate that changes who drags is heavily penalised (not infeasible, so that CMA-ES
+  still sees a gradient towards the set from where it starts).
 
 d(x_F, z_T) couples the morphologies (the learners of a teacher are of both
 kinds): the calibration of one morphology holds the other's body fixed, and
@@ -57,7 +63,10 @@ DEFAULT_WEIGHTS: dict[str, float] = {
     "shape": 0.5,
     "height": 0.25,
 }
-TERMS = tuple(DEFAULT_WEIGHTS)
+# Terms a config may weight that are left out of the loss (and of its record) otherwise, so
+# that a calibration not asking for them keeps its job key and tables.
+OPTIONAL_TERMS = ("dragger_set",)
+TERMS = tuple(DEFAULT_WEIGHTS) + OPTIONAL_TERMS
 
 
 @dataclass(frozen=True)
@@ -172,6 +181,8 @@ def evaluate(
         "height": (1.0 - rho_h) / 2.0,
         "shape": 0.0,
     }
+    if "dragger_set" in weights:
+        raw["dragger_set"] = float(missed + extra)
     targets: dict[str, Any] = {
         "input_spearman": rho,
         "input_median_ours": med_ours,

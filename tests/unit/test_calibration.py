@@ -55,6 +55,22 @@ def test_a_body_like_the_study_scores_near_zero_and_each_term_reacts():
     assert set(DEFAULT_WEIGHTS) == set(ev.terms)
 
 
+def test_the_dragger_set_term_counts_robots_on_the_wrong_side_of_the_rule_only_when_asked():
+    st = study()
+    good = {r: run(r, st.mean_input[r]) for r in IDS}
+    weights = {**DEFAULT_WEIGHTS, "dragger_set": 4.0}
+    assert "dragger_set" not in evaluate(good, st, None).terms  # off by default: no new record
+    assert evaluate(good, st, None, weights).terms["dragger_set"] == 0.0
+    # the study's dragger walks (0.6 > 0.5) and a walker drags: two robots, 4 each
+    wrong = dict(good, hex_00=run("hex_00", 0.6), hex_03=run("hex_03", 0.5))
+    ev = evaluate(wrong, st, None, weights)
+    assert ev.terms["dragger_set"] == 8.0
+    assert ev.loss == pytest.approx(sum(ev.terms.values()))
+    # just inside the rule on both sides costs nothing in this term
+    edge = dict(good, hex_00=run("hex_00", 0.5), hex_03=run("hex_03", 0.51))
+    assert evaluate(edge, st, None, weights).terms["dragger_set"] == 0.0
+
+
 def test_periods_match_within_two_frames_or_at_twice_or_half():
     assert period_ok(20, 0.3) and period_ok(22, 0.3) and not period_ok(23, 0.3)
     assert period_ok(40, 0.3) and period_ok(10, 0.3) and not period_ok(0, 0.3)
