@@ -32,6 +32,21 @@ seconds = 8.0
 """
 
 
+def pytest_configure(config) -> None:
+    """Before xdist starts its workers (``pytest -n 2``), compile librosa's numba kernels once
+    in the controlling process, so that they are cached on disk when the workers start: two
+    workers compiling the same cached librosa gufunc at once on a fresh virtual environment left
+    a cache entry that made every later load segfault (seen in a CI rehearsal, test_sound.py)."""
+    if hasattr(config, "workerinput"):  # a worker: the controller has warmed the cache
+        return
+    from coroboree.method.audio import OnsetSettings, Sound, detect_onsets
+
+    settings = OnsetSettings()
+    clicks = np.zeros(2 * settings.sr)
+    clicks[:: settings.sr // 4] = 1.0
+    detect_onsets(Sound(clicks, settings.sr, 1), settings)
+
+
 def shared_dir() -> Path:
     """The study's data root the commands use: $CORO_SHARED, else ../shared beside the
     repository (coroboree.study.data)."""
