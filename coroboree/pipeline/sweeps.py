@@ -27,13 +27,13 @@ from coroboree.pipeline.pairs import (
 )
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord, Store, StoreError
+from coroboree.study.paper import PAPER_GAMMA
 
 if TYPE_CHECKING:
     from coroboree.config import ExperimentConfig
     from coroboree.pipeline.plan import PairJobSpec
 
 SWEEP_KINDS = tuple(k.name for k in schemas.SWEEP_KINDS)
-PAPER_GAMMA = 10.0  # the study published its pair tables for Γ = 10 s⁻¹ only
 
 
 # --- the robots of a sweep, in words -----------------------------------------------------------

@@ -24,11 +24,12 @@ from coroboree.report.render import QUIET, Notes, Renderer
 from coroboree.report.replication_section import replication_section
 from coroboree.report.sound import sound_section
 from coroboree.report.stats_tables import gamma_section, statistics_section
-from coroboree.report.sweep import PAPER_GAMMA, Sweep
+from coroboree.report.sweep import Sweep
 from coroboree.report.sweep_section import sweep_section
 from coroboree.report.template import esc, page
 from coroboree.store import schemas
 from coroboree.store.store import Store
+from coroboree.study.paper import PAPER_GAMMA
 
 __all__ = ["PAPER_GAMMA", "ReportInputs", "Sweep", "render_report"]
 

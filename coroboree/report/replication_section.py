@@ -8,8 +8,9 @@ import pandas as pd
 
 from coroboree.report import replication
 from coroboree.report.render import Renderer
-from coroboree.report.sweep import PAPER_GAMMA, Sweep
+from coroboree.report.sweep import Sweep
 from coroboree.report.template import esc
+from coroboree.study.paper import PAPER_GAMMA
 
 
 def _ks_table(ours: list[Sweep], study_df: pd.DataFrame) -> str:

@@ -11,9 +11,10 @@ from coroboree.method import analysis
 from coroboree.report import figures
 from coroboree.report.labels import FOOTNOTES, STAT_LABELS, fmt_stat
 from coroboree.report.render import Renderer
-from coroboree.report.sweep import PAPER_GAMMA, Sweep
+from coroboree.report.sweep import Sweep
 from coroboree.report.template import esc, stats_table_html
 from coroboree.study import paper as study_paper
+from coroboree.study.paper import PAPER_GAMMA
 
 
 def stats_table(gamma: float, sweeps: list[Sweep], paper_column: bool = True) -> str:

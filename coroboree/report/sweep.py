@@ -11,8 +11,6 @@ from coroboree.report.labels import KIND_LABELS
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord
 
-PAPER_GAMMA = 10.0  # the paper's printed numbers are for Γ = 10 s⁻¹
-
 
 @dataclass
 class Sweep:

@@ -21,6 +21,8 @@ PAPER_PRINTED: dict[str, tuple[float, str]] = {
     "within_teacher_std_learned": (0.087, "0.087 (§4)"),
 }
 
+PAPER_GAMMA = 10.0  # Γ (1/s) of the study's published pair tables and printed numbers
+
 DENOMINATOR_NOTE = (
     "The paper's 43.5 % and 15.7 % 'of all pairs' are 432/992 and 156/992: the "
     "published analysis divided by n·(n+1) = 31·32 instead of the n·(n−1) = 930 "
