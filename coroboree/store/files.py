@@ -14,6 +14,8 @@ import socket
 from pathlib import Path
 from typing import Any
 
+from coroboree.store.record import StoreError
+
 
 def sha256_file(path: Path) -> str:
     """The sha256 of a file's bytes (hex), read in 1 MiB blocks."""
@@ -52,3 +54,14 @@ def replace_bytes(path: Path, data: bytes) -> None:
 def write_json(path: Path, value: Any) -> None:
     """``value`` as indented, key-sorted JSON, written atomically."""
     replace_text(path, json.dumps(value, sort_keys=True, indent=1) + "\n")
+
+
+def check_root(root: Path) -> None:
+    """Raise a StoreError when ``root`` (or the nearest of its folders that exists) is not a
+    folder: a store is a folder, and nothing could be written under a file."""
+    for path in (root, *root.parents):
+        if path.exists():
+            if not path.is_dir():
+                where = "is" if path == root else f"is under {path}, which is"
+                raise StoreError(f"the store {root} {where} a file, not a folder")
+            return

@@ -42,7 +42,14 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from coroboree.store import explain as _explain
-from coroboree.store.files import file_signature, replace_bytes, sha256_file, temp_name, write_json
+from coroboree.store.files import (
+    check_root,
+    file_signature,
+    replace_bytes,
+    sha256_file,
+    temp_name,
+    write_json,
+)
 from coroboree.store.keys import SCHEMA_VERSION, JobSpec, canonical_json, job_spec
 from coroboree.store.record import JobRecord, StoreError, read_record
 from coroboree.store.schemas import table_schema
@@ -74,17 +81,6 @@ def resolve_root(store: str | os.PathLike[str] | None) -> Path:
     if store is not None:
         return Path(store)
     return Path(os.environ.get(STORE_ENV) or DEFAULT_STORE)
-
-
-def check_root(root: Path) -> None:
-    """Raise a StoreError when ``root`` (or the nearest of its folders that exists) is not a
-    folder: a store is a folder, and nothing could be written under a file."""
-    for path in (root, *root.parents):
-        if path.exists():
-            if not path.is_dir():
-                where = "is" if path == root else f"is under {path}, which is"
-                raise StoreError(f"the store {root} {where} a file, not a folder")
-            return
 
 
 class Store:

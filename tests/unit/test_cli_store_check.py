@@ -52,13 +52,7 @@ NO_STORE = {"init": "writes config files into a folder; it never opens a store"}
 
 def command_names() -> set[str]:
     """Every command and sub-command the app registers, as 'name' or 'group name'."""
-    root = typer.main.get_command(app)
-    names = set()
-    for name, cmd in root.commands.items():
-        names.add(name)
-        for sub in getattr(cmd, "commands", {}):
-            names.add(f"{name} {sub}")
-    return names
+    return {path for path, _ in all_commands() if path}
 
 
 def invoke(*args: str, env: dict[str, str] | None = None):
