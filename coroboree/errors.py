@@ -15,6 +15,11 @@ class ConfigError(CoroError):
     """A malformed experiment config: unknown key, wrong type or range."""
 
 
+class CheckpointError(CoroError, ValueError):
+    """An evolution or calibration checkpoint that is refused: empty, truncated, not ours, or
+    naming anything a checkpoint does not hold (the message names the file and what)."""
+
+
 def check_setting(cond: bool, key: str, message: str) -> None:
     """Raise ``ConfigError("<key>: <message>")`` unless ``cond``: how every config section and
     algorithm setting reports a bad value (``key`` is its dotted TOML path)."""

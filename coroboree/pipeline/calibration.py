@@ -205,7 +205,7 @@ def _cmaes_run(
 
     if resume and state.exists():
         return EvolutionRun.from_checkpoint(
-            state.read_bytes(), problem, on_generation=on_generation, on_progress=on_progress
+            state, problem, on_generation=on_generation, on_progress=on_progress
         )
     store.clear_checkpoints(spec.kind, spec.key)
     algorithm = SimpleCMAES(

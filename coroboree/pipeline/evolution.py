@@ -162,7 +162,7 @@ def run_evolution(
 
     if resume and state.exists():
         run = EvolutionRun.from_checkpoint(
-            state.read_bytes(), problem, on_generation=on_generation, on_progress=on_progress
+            state, problem, on_generation=on_generation, on_progress=on_progress
         )
     else:
         store.clear_checkpoints(spec.kind, spec.key)

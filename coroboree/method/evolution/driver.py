@@ -3,20 +3,17 @@
 The checkpoint after every generation pickles the whole pymoo algorithm
 (population, reference-point normalisation, the NumPy generator) with the
 problem left out (it holds the runner), so that a resumed run ends with
-exactly the population of an uninterrupted one. The algorithm's own
+exactly the population of an uninterrupted one. It is written and read by
+``checkpoint``, which loads nothing but what such a pickle holds. The algorithm's own
 generator is ``numpy.random.default_rng(derive_seed(seed, "nsga3"))``.
 """
 
 from __future__ import annotations
 
-import importlib
-import io
 import math
-import pickle
-import sys
-import types
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -24,6 +21,7 @@ from pymoo.core.algorithm import Algorithm
 from pymoo.core.problem import Problem
 from pymoo.core.termination import Termination
 
+from coroboree.method.evolution import checkpoint
 from coroboree.method.evolution.problems import BatchProblem
 from coroboree.seeds import derive_seed
 
@@ -56,50 +54,9 @@ class Checkpoint:
     logbook: tuple[dict[str, Any], ...]
 
 
-def _decorated_global(obj: Any) -> tuple[str, str] | None:
-    """(module, name) of a module-level function that a decorator without functools.wraps
-    replaced by a closure (pymoo's ``default_random_state``): plain pickle cannot name it."""
-    if not isinstance(obj, types.FunctionType) or "<locals>" not in obj.__qualname__:
-        return None
-    for cell in obj.__closure__ or ():
-        inner = cell.cell_contents
-        if isinstance(inner, types.FunctionType):
-            module = sys.modules.get(inner.__module__)
-            if module is not None and getattr(module, inner.__name__, None) is obj:
-                return inner.__module__, inner.__name__
-    return None
-
-
-class _Pickler(pickle.Pickler):
-    """Pickles an algorithm with its problem replaced by a placeholder (the problem holds
-    the runner), and decorated module-level functions by name."""
-
-    def __init__(self, file: io.BytesIO, problem: Problem) -> None:
-        super().__init__(file, protocol=pickle.HIGHEST_PROTOCOL)
-        self._problem = problem
-
-    def persistent_id(self, obj: Any) -> Any:
-        if obj is self._problem:
-            return ("problem",)
-        name = _decorated_global(obj)
-        return None if name is None else ("global", *name)
-
-
-class _Unpickler(pickle.Unpickler):
-    def __init__(self, file: io.BytesIO, problem: Problem | None) -> None:
-        super().__init__(file)
-        self._problem = problem
-
-    def persistent_load(self, pid: Any) -> Any:
-        if pid == ("problem",):
-            return self._problem
-        if isinstance(pid, tuple) and len(pid) == 3 and pid[0] == "global":
-            return getattr(importlib.import_module(pid[1]), pid[2])
-        raise pickle.UnpicklingError(f"unknown persistent id {pid!r}")
-
-
-def read_checkpoint(data: bytes) -> Checkpoint:
-    """The population and logbook stored in a checkpoint (no problem needed)."""
+def read_checkpoint(data: bytes | Path) -> Checkpoint:
+    """The population and logbook stored in a checkpoint, its bytes or its file (no problem
+    needed); CheckpointError for one that is refused (see ``checkpoint``)."""
     state = _load_state(data, None)
     return Checkpoint(
         state["generation"],
@@ -110,10 +67,16 @@ def read_checkpoint(data: bytes) -> Checkpoint:
     )
 
 
-def _load_state(data: bytes, problem: Problem | None) -> dict[str, Any]:
-    state = _Unpickler(io.BytesIO(data), problem).load()
-    if not isinstance(state, dict) or state.get("format") != CHECKPOINT_FORMAT:
-        raise ValueError("not an evolution checkpoint of this version")
+def _load_state(data: bytes | Path, problem: Problem | None) -> dict[str, Any]:
+    """The state dict of a checkpoint (bytes, or a file named in errors), loaded safely."""
+    source = data if isinstance(data, Path) else None
+    raw = checkpoint.read(data) if isinstance(data, Path) else data
+    state = checkpoint.loads(raw, problem, source)
+    found = state.get("format") if isinstance(state, dict) else type(state).__name__
+    if found != CHECKPOINT_FORMAT:
+        raise checkpoint.bad_checkpoint(
+            source, f"is not an evolution checkpoint of format {CHECKPOINT_FORMAT} ({found!r})"
+        )
     return state
 
 
@@ -166,13 +129,16 @@ class EvolutionRun:
     @classmethod
     def from_checkpoint(
         cls,
-        data: bytes,
+        data: bytes | Path,
         problem: BatchProblem,
         *,
         on_generation: OnGeneration | None = None,
         on_progress: OnProgress | None = None,
     ) -> EvolutionRun:
-        """Continue a run from a checkpoint with a fresh problem (and its runner)."""
+        """Continue a run from a checkpoint (its bytes or its file) with a fresh problem (and
+        its runner). CheckpointError, naming the file, for one that is empty, truncated, not
+        an evolution checkpoint, or names anything a checkpoint does not hold; nothing of it
+        is run then and the file is left as it is."""
         state = _load_state(data, problem)
         run = cls.__new__(cls)
         run.problem = problem
@@ -216,9 +182,7 @@ class EvolutionRun:
             "objectives": F,
             "algorithm": self.algorithm,
         }
-        buf = io.BytesIO()
-        _Pickler(buf, self.problem).dump(state)
-        return buf.getvalue()
+        return checkpoint.dumps(state, self.problem)
 
     def _total(self, batch: int) -> int:
         total = self.generations_total
