@@ -53,8 +53,18 @@ def analyze(
             "published sweep of the same Γ, pair by pair and robot by robot (Spearman).",
         ),
     ] = False,
+    # Named for the number rule it takes (cli/options.py: "replicates", a whole number ≥ 1):
+    # the bootstrap's draws are its replicates.
+    replicates: Annotated[
+        int,
+        typer.Option(
+            "--draws",
+            help="Draws of the crossed teacher × learner bootstrap behind each interval.",
+        ),
+    ] = 2000,
+    seed: Annotated[int, typer.Option(help="The bootstrap's seed.")] = 0,
 ) -> None:
-    """METHOD §7's statistics for every pair sweep in the store."""
+    """METHOD §7's statistics for every pair sweep in the store, then the finding decomposed and its 95 % intervals with robots as the unit of replication."""
     import json
 
     from coroboree import api
@@ -75,7 +85,7 @@ def analyze(
             for line in agreement_lines(a.result):
                 echo("  " + line)
         return
-    results = api.analyze(st)
+    results = api.analyze(st, draws=replicates, seed=seed)
     if json_out:
         echo(json.dumps([r.to_dict() for r in results], indent=1))
     else:
@@ -84,7 +94,9 @@ def analyze(
 
 
 def stats_table(results: list[Any]) -> None:
-    """``coro analyze``: every sweep's statistics beside what the paper prints."""
+    """``coro analyze``: every sweep's statistics beside what the paper prints, then its
+    inference (the finding decomposed, the intervals, the mixed model)."""
+    from coroboree.method.inference import summary_lines
     from coroboree.report.labels import STAT_LABELS, fmt_stat
     from coroboree.study.paper import DENOMINATOR_NOTE, PAPER_PRINTED, WITHIN_LABEL_NOTE
 
@@ -103,4 +115,8 @@ def stats_table(results: list[Any]) -> None:
             paper = printed[1] if printed and s["gamma"] == 10.0 and r.study_robots else ""
             name = label + (" " + marks[key] if key in marks else "")
             echo(f"  {name:58s} {fmt_stat(key, s):>18s}   {paper}")
+        if r.inference is not None:
+            echo("")
+            for line in summary_lines(r.inference):
+                echo("  " + line)
     echo(f"\n * {DENOMINATOR_NOTE}\n ** {WITHIN_LABEL_NOTE}")

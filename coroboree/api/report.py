@@ -13,13 +13,24 @@ from coroboree.store.store import Store
 
 
 def _report_sweep(sw: StoredSweep, pair_keys: dict[tuple[str, str], str]) -> Sweep:
-    """A gathered sweep as the report draws it; a sweep without statistics still gets figures."""
+    """A gathered sweep as the report draws it (with its inference); a sweep without statistics
+    still gets figures."""
     notes = []
     if sw.stats is None:
         notes.append(
             f"statistics not computed: {sw.stats_error or 'the analysis job is unreadable'}"
         )
-    return Sweep(sw.rec, sw.pairs, sw.gamma, sw.stats, notes, sw.robots, sw.study_robots, pair_keys)
+    return Sweep(
+        sw.rec,
+        sw.pairs,
+        sw.gamma,
+        sw.stats,
+        notes,
+        sw.robots,
+        sw.study_robots,
+        pair_keys,
+        sw.inference,
+    )
 
 
 def report_inputs(store: Store, progress: Progress = SILENT) -> ReportInputs:

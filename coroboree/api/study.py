@@ -9,6 +9,8 @@ from typing import Any
 import pandas as pd
 
 from coroboree.errors import CoroError
+from coroboree.method.inference import DEFAULT_DRAWS, not_computed
+from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline import sweeps
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.pipeline.legacy_import import ImportResult
@@ -33,7 +35,9 @@ def pair_sweeps(store: Store) -> list[tuple[JobRecord, pd.DataFrame]]:
 @dataclass(frozen=True)
 class SweepStats:
     """The statistics of one sweep, the job they came from, the config that made it (ours)
-    and which robots it used (in words; ``study_robots``: over the study's own)."""
+    and which robots it used (in words; ``study_robots``: over the study's own); and its
+    inference (``method.inference``: the finding decomposed, the crossed bootstrap's intervals,
+    the crossed random-effects model; ``{"reason": ...}`` where it could not be had)."""
 
     kind: str
     key: str
@@ -41,14 +45,19 @@ class SweepStats:
     config: str = ""
     robots: str = ""
     study_robots: bool = False
+    inference: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
-        """What ``coro analyze --json`` prints per sweep: its statistics."""
-        return self.stats
+        """What ``coro analyze --json`` prints per sweep: its statistics, then its inference
+        under ``inference``."""
+        return {**self.stats, "inference": self.inference}
 
 
-def analyze(store: Store, progress: Progress = SILENT) -> list[SweepStats]:
-    """METHOD §7's statistics for every pair sweep in the store, ordered by kind, config and Γ.
+def analyze(
+    store: Store, progress: Progress = SILENT, draws: int = DEFAULT_DRAWS, seed: int = 0
+) -> list[SweepStats]:
+    """METHOD §7's statistics and the inference (``draws`` crossed-bootstrap replicates from
+    ``seed``) for every pair sweep in the store, ordered by kind, config and Γ.
 
     Read from each sweep's analysis job; a sweep without one gets it (run once, stored).
     """
@@ -57,13 +66,29 @@ def analyze(store: Store, progress: Progress = SILENT) -> list[SweepStats]:
         raise CoroError(
             f"no pair sweeps in the store {store.root} (run 'coro import-legacy' or 'coro pairs')"
         )
+    if (draws, seed) != (DEFAULT_DRAWS, 0):
+        analysis_jobs.run_analyses(store, [sw.rec for sw in found], progress, draws, seed)
     results = []
     for sw in found:
         if sw.stats is None:
             why = sw.stats_error or "its analysis job is not readable"
             raise CoroError(f"the analysis of {sw.rec.kind} {sw.rec.key[:12]} failed: {why}")
+        found_inference = analysis_jobs.inference_summary(store, sw.rec, draws, seed)
+        if found_inference is None:
+            why = analysis_jobs.failure(store, sw.rec, draws, seed).splitlines()
+            found_inference = not_computed(
+                f"its analysis job failed: {why[0]}" if why else "its analysis job is not readable"
+            )
         results.append(
-            SweepStats(sw.rec.kind, sw.rec.key, sw.stats, sw.config, sw.robots, sw.study_robots)
+            SweepStats(
+                sw.rec.kind,
+                sw.rec.key,
+                sw.stats,
+                sw.config,
+                sw.robots,
+                sw.study_robots,
+                found_inference,
+            )
         )
     return sorted(results, key=lambda r: (r.kind, r.config, r.stats["gamma"], r.key))
 

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from coroboree.config import RunnerConfig
-from coroboree.method import analysis
+from coroboree.method import analysis, inference
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
 from coroboree.pipeline.pairs import (
@@ -76,7 +76,9 @@ class StoredSweep:
     gamma: Γ (1/s) from its table, else its parameters; stats: the analysis job's statistics
     (``analysis.STAT_KEYS``), None when the job failed or is unreadable, ``stats_error`` then
     its recorded error ('' if none); robots: the robot set in words; study_robots: whether it
-    is over the study's own robots.
+    is over the study's own robots; inference: the analysis job's inference
+    (``method.inference.inference_summary``'s shape, default draws and seed), or
+    ``{"reason": ...}`` where it could not be had.
     """
 
     rec: JobRecord
@@ -86,6 +88,7 @@ class StoredSweep:
     stats_error: str
     robots: str
     study_robots: bool
+    inference: dict[str, Any] | None = None
 
     @property
     def legacy(self) -> bool:
@@ -151,7 +154,14 @@ def store_sweeps(
         legacy = rec.kind == schemas.LEGACY_PAIRS.name
         label = robot_set_label(df, study_ids)
         study = legacy or over_study_robots(df, study_ids)
-        out.append(StoredSweep(rec, df, sweep_gamma(rec, df), stats, error, label, study))
+        found = analysis_jobs.inference_summary(store, rec)
+        if found is None:
+            why = analysis_jobs.failure(store, rec).splitlines()
+            found = inference.not_computed(
+                f"its analysis job failed: {why[0]}" if why else "its analysis job is not readable"
+            )
+        gamma = sweep_gamma(rec, df)
+        out.append(StoredSweep(rec, df, gamma, stats, error, label, study, found))
     return out, notes
 
 

@@ -2,8 +2,11 @@
 
 The study's published sweeps (``legacy-pairs``) and ours (``pair-sweep``) go
 through one code path: each gets a section with the paper's Figs. 2, 4 and 5
-(and 3 and 6A where a stored trace of one of its pairs exists); then the
-Γ dependence (Fig. 6B) and, per Γ, the statistics beside what the paper prints.
+(and 3 and 6A where a stored trace of one of its pairs exists) and the finding decomposed
+with robot-level intervals; then the Γ dependence (Fig. 6B, with interval bands) and, per
+Γ, the statistics beside what the paper prints. The replication section holds the verdict
+(the study's data against ours, interval by interval) and the headline says in a sentence per
+sweep what its data support.
 
 The report runs no job: ``api.build_report`` gathers the sweeps with their analysis jobs
 (``pipeline.sweeps``) and hands them to :func:`render_report`, which reads the stored traces
@@ -27,6 +30,7 @@ from coroboree.report.stats_tables import gamma_section, statistics_section
 from coroboree.report.sweep import Sweep
 from coroboree.report.sweep_section import sweep_section
 from coroboree.report.template import esc, page
+from coroboree.report.verdict import headline
 from coroboree.store import schemas
 from coroboree.store.store import Store
 from coroboree.study.paper import PAPER_GAMMA
@@ -103,7 +107,13 @@ def render_report(
     )
     if notes:
         meta += "".join(f'<div class="skipped">{esc(n)}</div>' for n in notes)
-    html = page("Social learning of robot gaits: pair-sweep report", meta, toc, "".join(body))
+    html = page(
+        "Social learning of robot gaits: pair-sweep report",
+        meta,
+        toc,
+        "".join(body),
+        lead=headline(sweeps),
+    )
     index = out_dir / "index.html"
     render.say(f"writing {index} ({render.drawn} figure(s) drawn, {render.skipped} not drawn)")
     tmp = out_dir / f".index.html.{os.getpid()}"

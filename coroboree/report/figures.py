@@ -12,7 +12,8 @@ One module per figure; this one gathers their names:
 - ``figures_periods``: Fig. 4, period ratios and stability;
 - ``figures_transmission``: Fig. 5, cultural transmission;
 - ``figures_traced``: Figs. 3 and 6A, one traced pair;
-- ``figures_gamma``: Fig. 6B, the Γ sweep.
+- ``figures_gamma``: Fig. 6B, the Γ sweep (with the sweeps' interval bands);
+- ``figures_paired``: the paired figure, sync against learned stability on the same pairs.
 """
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
 """The report's replication section: each sweep of ours over the study's robots at Γ = 10
-against the study's own tables (KS distances, ECDFs, per-robot scatter plots)."""
+against the study's own tables (the verdict table with robot-level intervals, KS distances,
+ECDFs, per-robot scatter plots)."""
 
 from __future__ import annotations
 
@@ -10,7 +11,7 @@ from coroboree.report import replication
 from coroboree.report.render import Renderer
 from coroboree.report.sweep import Sweep
 from coroboree.report.template import esc
-from coroboree.study.paper import PAPER_GAMMA
+from coroboree.report.verdict import verdict_sweeps, verdict_table
 
 
 def _ks_table(ours: list[Sweep], study_df: pd.DataFrame) -> str:
@@ -76,23 +77,22 @@ def _sweep_figures(s: Sweep, study_df: pd.DataFrame, render: Renderer) -> list[s
 
 
 def replication_section(sweeps: list[Sweep], render: Renderer) -> str:
-    """ECDFs and KS distances of the published measures, per-robot scatter plots and Spearman,
-    for every sweep of ours over the study's robots at Γ = 10."""
-    legacy = [s for s in sweeps if s.legacy and np.isclose(s.gamma, PAPER_GAMMA)]
-    ours = [
-        s for s in sweeps if not s.legacy and s.study_robots and np.isclose(s.gamma, PAPER_GAMMA)
-    ]
+    """The verdict table, ECDFs and KS distances of the published measures, per-robot scatter
+    plots and Spearman, for every sweep of ours over the study's robots at Γ = 10."""
+    study, ours = verdict_sweeps(sweeps)
     parts = ['<h2 id="replication">Replication: our sweeps over the study\'s robots</h2>']
-    if not legacy or not ours:
+    if study is None or not ours:
         why = (
             "the study's published data is not in the store"
-            if not legacy
+            if study is None
             else (
                 "no sweep of ours over the study's robots at Γ = 10 (coro pairs configs/study.toml)"
             )
         )
         return "".join(parts) + f'<div class="skipped">Not shown: {esc(why)}.</div>'
-    study_df = legacy[0].pairs
+    study_df = study.pairs
+    parts.append(verdict_table(study, ours))
+    parts.append("<h3>The published measures, distribution by distribution</h3>")
     parts.append(
         "<p>Each of our sweeps over the study's robots against the study's own Γ = 10 tables: "
         "per published per-pair measure, the Kolmogorov–Smirnov distance between the two "

@@ -3,8 +3,6 @@ and ours; the headline table of every sweep over the study's robots; Fig. 6B aga
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from coroboree.method import analysis
@@ -129,23 +127,31 @@ def statistics_section(sweeps: list[Sweep]) -> str:
     return "".join(stats_html)
 
 
+def sweep_bands(s: Sweep) -> dict[str, tuple[float | None, float | None]] | None:
+    """A sweep's robot-level intervals by statistic key (the crossed bootstrap's), None when
+    its inference has none."""
+    inf = s.inference
+    if not inf or inf.get("reason") or not inf.get("bootstrap"):
+        return None
+    return {k: (iv["low"], iv["high"]) for k, iv in inf["bootstrap"]["statistics"].items()}
+
+
 def gamma_section(sweeps: list[Sweep], render: Renderer) -> str:
-    """Fig. 6B: one line per kind of sweep run at two or more Γ."""
-    series: dict[str, list[tuple[float, dict[str, Any]]]] = {}
+    """Fig. 6B: one line per kind of sweep run at two or more Γ, with its 95 % bands."""
+    chosen: dict[str, dict[float, Sweep]] = {}
     for s in sweeps:
         if s.stats is not None:
-            series.setdefault(s.series, []).append((s.gamma, s.stats))
-    for label, points in series.items():
-        seen: dict[float, dict[str, Any]] = {}
-        for g, st in points:
-            seen.setdefault(g, st)  # one sweep per Γ: the first by key
-        series[label] = sorted(seen.items())
+            chosen.setdefault(s.series, {}).setdefault(s.gamma, s)  # one per Γ: the first by key
+    series = {label: [(g, by[g].stats or {}) for g in sorted(by)] for label, by in chosen.items()}
+    bands = {label: [sweep_bands(by[g]) for g in sorted(by)] for label, by in chosen.items()}
     return '<h2 id="gamma">Dependence on the LIF decay rate Γ</h2>' + render(
         "gamma-fig6b",
         "Fig. 6B — learning success and stability against Γ",
         "<b>A</b>: the learned success rate, of all pairs and of pairs whose feedback ran; "
-        "<b>B</b>: the median stability of learned gaits (pairs with mean feedback &gt; 0). "
-        "One line per kind of sweep run at two or more Γ (the first sweep by key where a "
-        "Γ has several).",
-        lambda p: figures.plot_gamma(series, p),
+        "<b>B</b>: the median stability of synchronised gaits (all pairs) and of learned gaits "
+        "(pairs with mean feedback &gt; 0). One line per kind of sweep run at two or more Γ "
+        "(the first sweep by key where a Γ has several); shaded: each sweep's 95 % interval "
+        "from the crossed teacher × learner bootstrap (robots as the unit of replication), "
+        "where its analysis has one.",
+        lambda p: figures.plot_gamma(series, p, bands),
     )

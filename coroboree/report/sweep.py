@@ -24,6 +24,9 @@ class Sweep:
     robots: str = ""  # which robots, in words
     study_robots: bool = False  # over the study's own robots
     pair_keys: dict[tuple[str, str], str] = field(default_factory=dict)  # ours: pair-job keys
+    # the analysis job's inference (``method.inference.inference_summary``'s shape), or
+    # ``{"reason": ...}`` where it could not be had; None: not handed to the report
+    inference: dict[str, Any] | None = None
 
     @property
     def legacy(self) -> bool:

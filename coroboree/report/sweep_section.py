@@ -1,4 +1,5 @@
-"""One pair sweep's section of the report: its summary, the paper's Figs. 2, 4 and 5, and
+"""One pair sweep's section of the report: its summary, the paper's Figs. 2, 4 and 5 (after
+Fig. 4 the finding decomposed, with the paired figure and the robot-level intervals), and
 Figs. 3 and 6A with the detail figures of its traced pairs."""
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ import pandas as pd
 
 from coroboree.method import analysis
 from coroboree.report import figures
+from coroboree.report.inference_tables import inference_block
 from coroboree.report.pairplot import plot_pair
 from coroboree.report.render import Renderer
 from coroboree.report.sweep import Sweep
@@ -205,8 +207,9 @@ def sweep_section(
     kept = kept_for_figures(sweep)
     base = sweep.anchor
     parts = [f'<h2 id="{esc(base)}">{esc(sweep.label[0].upper() + sweep.label[1:])}</h2>']
-    paper = paper_figures(sweep, kept, render)
-    parts += [_summary(sweep, kept), *paper]
+    fig2, fig4, fig5 = paper_figures(sweep, kept, render)
+    decomposed = inference_block(sweep, render)  # the paired figure, beside Fig. 4B
+    parts += [_summary(sweep, kept), fig2, fig4, decomposed, fig5]
     traced = traced_pairs(store, sweep, traces) if not sweep.legacy else []
     more, supp = traced_figures(sweep, kept, traced, render)
     parts += more

@@ -30,6 +30,18 @@ dl.summary { display: grid; grid-template-columns: max-content auto; gap: 0.1em 
 dl.summary dt { font-weight: bold; }
 dl.summary dd { margin: 0; }
 code { background: #f2f2f2; padding: 0 0.2em; }
+.headline { background: #eef5ec; border-left: 4px solid #2ca02c; padding: 0.5em 1em;
+            margin: 1em 0; max-width: 1180px; }
+.headline ul { margin: 0.3em 0; padding-left: 1.3em; }
+.headline li { margin: 0.3em 0; }
+.beside { display: flex; flex-wrap: wrap; gap: 1.2em; align-items: flex-start; }
+.beside figure { flex: 1 1 600px; min-width: 0; margin-top: 0.6em; }
+.beside table { flex: 1 1 420px; max-width: 560px; }
+.why { font-weight: normal; color: #555; }
+table.stats th[colspan] { background: #e4e4e4; }
+.yes { color: #1a7a1a; font-weight: bold; }
+.no { color: #b22222; font-weight: bold; }
+p.mixed { max-width: 1100px; }
 """
 
 
@@ -64,14 +76,15 @@ def skipped_html(title: str, reason: str) -> str:
     return f'<div class="skipped"><b>{esc(title)}</b>: not drawn — {esc(reason)}.</div>'
 
 
-def page(title: str, meta: str, toc: list[tuple[str, str]], body: str) -> str:
-    """The whole page; ``toc`` is (anchor, label) pairs, ``meta`` and ``body`` are HTML."""
+def page(title: str, meta: str, toc: list[tuple[str, str]], body: str, lead: str = "") -> str:
+    """The whole page; ``toc`` is (anchor, label) pairs, ``meta``, ``body`` and ``lead`` (the
+    headline, between the meta line and the contents) are HTML."""
     items = "".join(f'<li><a href="#{esc(a)}">{esc(label)}</a></li>' for a, label in toc)
     return (
         "<!DOCTYPE html>\n"
         '<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'
         f"<title>{esc(title)}</title><style>{CSS}</style></head><body>"
-        f"<h1>{esc(title)}</h1><p class='meta'>{meta}</p>"
+        f"<h1>{esc(title)}</h1><p class='meta'>{meta}</p>{lead}"
         f"<nav><b>Contents</b><ul>{items}</ul></nav>{body}</body></html>\n"
     )

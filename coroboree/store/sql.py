@@ -19,6 +19,7 @@ check of every table is left to ``coro status`` and the job readers.
 
 from __future__ import annotations
 
+import contextlib
 import json
 from dataclasses import dataclass, field
 
@@ -49,6 +50,10 @@ FRIENDLY: dict[tuple[str, str], str] = {
     ("study-free-runs", "free_target"): "study_free_target",
     ("analysis", "statistics"): "sweep_statistics",
     ("analysis", "robots"): "robot_statistics",
+    ("analysis", "decomposition"): "sweep_decomposition",
+    ("analysis", "bootstrap"): "sweep_bootstrap",
+    ("analysis", "intervals"): "sweep_intervals",
+    ("analysis", "mixed_model"): "sweep_mixed_model",
 }
 
 JOBS_VIEW = "jobs"
@@ -223,7 +228,9 @@ def _open(store: Store, left_out: list[str] | None) -> tuple[duckdb.DuckDBPyConn
     if left_out is not None:
         left_out.extend(found.left_out)
     con = duckdb.connect()
-    con.execute("SET enable_progress_bar = false")
+    # inside Jupyter DuckDB wants ipywidgets for this setting; its default is kept there
+    with contextlib.suppress(duckdb.Error):
+        con.execute("SET enable_progress_bar = false")
     _build(con, found)
     return con, found
 

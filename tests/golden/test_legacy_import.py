@@ -26,6 +26,7 @@ def test_analyze_reproduces_the_study_numbers(imported):
     r = coro("analyze", "--store", str(imported), "--json")
     assert r.returncode == 0, r.stderr
     (s,) = json.loads(r.stdout)
+    assert s.pop("inference")["decomposition"]["n_pairs"] == 930  # issue 22's, checked elsewhere
     assert list(s) == [
         "gamma",
         "n_robots",

@@ -9,8 +9,13 @@ this package (the one piece of the store it may import). Every name is re-export
 """
 
 from coroboree.store.schemas.analysis import (
+    DECOMPOSITION_SECTIONS,
     ROBOT_AGGREGATES,
     STAT_KEYS,
+    SWEEP_BOOTSTRAP,
+    SWEEP_DECOMPOSITION,
+    SWEEP_INTERVALS,
+    SWEEP_MIXED_MODEL,
     SWEEP_STATISTICS,
 )
 from coroboree.store.schemas.calibration import (
@@ -86,6 +91,7 @@ __all__ = [
     "CHAIN",
     "CHAIN_LINKS",
     "CHOSEN",
+    "DECOMPOSITION_SECTIONS",
     "EVOLVE",
     "EVOLVED_ROBOTS",
     "FILTER_EVOLVE",
@@ -126,7 +132,11 @@ __all__ = [
     "STUDY_FREE",
     "STUDY_FREE_RUNS",
     "STUDY_FREE_TARGET",
+    "SWEEP_BOOTSTRAP",
+    "SWEEP_DECOMPOSITION",
+    "SWEEP_INTERVALS",
     "SWEEP_KINDS",
+    "SWEEP_MIXED_MODEL",
     "SWEEP_STATISTICS",
     "table_from_rows",
     "table_schema",

@@ -7,7 +7,14 @@ from dataclasses import dataclass
 
 import pyarrow as pa
 
-from coroboree.store.schemas.analysis import ROBOT_AGGREGATES, SWEEP_STATISTICS
+from coroboree.store.schemas.analysis import (
+    ROBOT_AGGREGATES,
+    SWEEP_BOOTSTRAP,
+    SWEEP_DECOMPOSITION,
+    SWEEP_INTERVALS,
+    SWEEP_MIXED_MODEL,
+    SWEEP_STATISTICS,
+)
 from coroboree.store.schemas.calibration import (
     CALIBRATED,
     CANDIDATES,
@@ -79,11 +86,21 @@ CALIBRATE = JobKind(
     {"candidates": CANDIDATES, "logbook": LOGBOOK, "best": CALIBRATED},
     "one morphology's body and step sensor fitted to the study's free runs",
 )
+# Version 2 of analysis: the finding decomposed, the crossed bootstrap's intervals and the
+# crossed random-effects model (issue 22), with the bootstrap's draws and seed as parameters.
 ANALYSIS = JobKind(
     "analysis",
-    1,
-    {"statistics": SWEEP_STATISTICS, "robots": ROBOT_AGGREGATES},
-    "METHOD §7's statistics of one pair sweep and its per-robot aggregates",
+    2,
+    {
+        "statistics": SWEEP_STATISTICS,
+        "robots": ROBOT_AGGREGATES,
+        "decomposition": SWEEP_DECOMPOSITION,
+        "bootstrap": SWEEP_BOOTSTRAP,
+        "intervals": SWEEP_INTERVALS,
+        "mixed_model": SWEEP_MIXED_MODEL,
+    },
+    "METHOD §7's statistics of one pair sweep, its per-robot aggregates, the finding "
+    "decomposed and its intervals with robots as the unit of replication",
 )
 CHAIN = JobKind(
     "chain", 1, {"links": CHAIN_LINKS}, "one transmission chain: its links and their measures"
