@@ -41,6 +41,7 @@ nav:
       - The method and its choices: method.md
       - Bodies and calibration: calibration.md
       - Faster physics: physics.md
+      - Why learners entrain less at 15 ms: timestep.md
       - "Culture: chains and societies": culture.md
       - Learning from sound: sound.md
   - Scale:
