@@ -100,6 +100,13 @@ def coro(*args: str, timeout: float = 600):
     )
 
 
+def imported_legacy(legacy: Path, store: Path) -> str:
+    """``coro import-legacy LEGACY --store STORE``, asserted to succeed; returns its stdout."""
+    r = coro("import-legacy", str(legacy), "--store", str(store))
+    assert r.returncode == 0, r.stderr
+    return r.stdout
+
+
 def snapshot(root: Path) -> dict[str, str]:
     """sha256 of every file under ``root`` (to check that a command changed nothing)."""
     import hashlib

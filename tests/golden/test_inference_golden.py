@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import coro
+from tests.conftest import coro, imported_legacy
 
 pytestmark = pytest.mark.golden
 
@@ -16,8 +16,7 @@ pytestmark = pytest.mark.golden
 @pytest.fixture(scope="module")
 def imported(legacy_dir, tmp_path_factory) -> Path:
     store = tmp_path_factory.mktemp("store")
-    r = coro("import-legacy", str(legacy_dir), "--store", str(store))
-    assert r.returncode == 0, r.stderr
+    imported_legacy(legacy_dir, store)
     return store
 
 
