@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import json
 import time
 from pathlib import Path
@@ -27,7 +28,7 @@ import numpy as np
 import pandas as pd
 from joblib import Parallel, delayed
 
-from coroboree.config.loading import load_config
+from coroboree.config.loading import load_config as _load_config
 from coroboree.method import analysis
 from coroboree.method.social import PairRun, StageRun, pair_measures, teacher_input
 from coroboree.pipeline import plan
@@ -54,6 +55,12 @@ CONDITIONS = {
     "stand-in, 15 ms teachers": (FIVE, None, "15 ms teachers"),
 }
 TRACE_LEARNER = "quad_16"
+
+
+@functools.cache
+def load_config(path: str):
+    """A config read once per process (every episode asks for its bodies and protocol)."""
+    return _load_config(path)
 
 
 def body_of(config: str, timestep: float | None, robot: Robot):
