@@ -9,7 +9,7 @@ from typing import Any
 import pandas as pd
 
 from coroboree.errors import CoroError
-from coroboree.method.inference import DEFAULT_DRAWS, not_computed
+from coroboree.method.inference import DEFAULT_DRAWS
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline import sweeps
 from coroboree.pipeline.jobs import SILENT, Progress
@@ -73,12 +73,7 @@ def analyze(
         if sw.stats is None:
             why = sw.stats_error or "its analysis job is not readable"
             raise CoroError(f"the analysis of {sw.rec.kind} {sw.rec.key[:12]} failed: {why}")
-        found_inference = analysis_jobs.inference_summary(store, sw.rec, draws, seed)
-        if found_inference is None:
-            why = analysis_jobs.failure(store, sw.rec, draws, seed).splitlines()
-            found_inference = not_computed(
-                f"its analysis job failed: {why[0]}" if why else "its analysis job is not readable"
-            )
+        found_inference = analysis_jobs.inference_or_reason(store, sw.rec, draws, seed)
         results.append(
             SweepStats(
                 sw.rec.kind,

@@ -133,3 +133,17 @@ def failure(
 ) -> str:
     """The recorded error of a sweep's analysis job ('' if none)."""
     return store.failure_message(analysis_spec(sweep, draws, seed))
+
+
+def inference_or_reason(
+    store: Store, sweep: JobRecord, draws: int = inference.DEFAULT_DRAWS, seed: int = 0
+) -> dict[str, Any]:
+    """:func:`inference_summary`, or ``inference.not_computed`` with the reason: the first line
+    of its analysis job's recorded error, else that the job is not readable."""
+    found = inference_summary(store, sweep, draws, seed)
+    if found is not None:
+        return found
+    why = failure(store, sweep, draws, seed).splitlines()
+    return inference.not_computed(
+        f"its analysis job failed: {why[0]}" if why else "its analysis job is not readable"
+    )

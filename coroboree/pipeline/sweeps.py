@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from coroboree.config import RunnerConfig
-from coroboree.method import analysis, inference
+from coroboree.method import analysis
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
 from coroboree.pipeline.pairs import (
@@ -154,12 +154,7 @@ def store_sweeps(
         legacy = rec.kind == schemas.LEGACY_PAIRS.name
         label = robot_set_label(df, study_ids)
         study = legacy or over_study_robots(df, study_ids)
-        found = analysis_jobs.inference_summary(store, rec)
-        if found is None:
-            why = analysis_jobs.failure(store, rec).splitlines()
-            found = inference.not_computed(
-                f"its analysis job failed: {why[0]}" if why else "its analysis job is not readable"
-            )
+        found = analysis_jobs.inference_or_reason(store, rec)
         gamma = sweep_gamma(rec, df)
         out.append(StoredSweep(rec, df, gamma, stats, error, label, study, found))
     return out, notes
