@@ -47,6 +47,7 @@ nav:
   - Scale:
       - Benchmarks and the paper's scale: benchmarks.md
       - Running on a cluster: cluster.md
+      - Running on a Slurm cluster: slurm.md
   - The store:
       - The store and its jobs: store.md
       - SQL over the store: sql.md

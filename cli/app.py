@@ -170,7 +170,8 @@ RUNNER = [
         Annotated[
             str | None,
             typer.Option(
-                "--backend", help="loky | dask | ray | sequential (default: the config's)."
+                "--backend",
+                help="loky | dask | slurm | ray | sequential (default: the config's).",
             ),
         ],
     ),

@@ -32,6 +32,7 @@ from coroboree.config.sections import (
     ProtocolConfig,
     RobotsConfig,
     RunnerConfig,
+    SlurmConfig,
 )
 from coroboree.method.evolution.settings import EvolutionConfig, FilterEvolutionConfig
 
@@ -50,6 +51,7 @@ __all__ = [
     "ProtocolConfig",
     "RobotsConfig",
     "RunnerConfig",
+    "SlurmConfig",
     "SocietyConfig",
     "config_from_dict",
     "load_config",

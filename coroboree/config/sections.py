@@ -1,26 +1,94 @@
-"""The run-time sections of a config: ``[runner]`` (how jobs run), ``[robots]`` (which robots
-learn) and ``[protocol]`` (the learning protocol, METHOD §6; seconds per stage, Γ in 1/s)."""
+"""The run-time sections of a config: ``[runner]`` (how jobs run, with ``[runner.slurm]`` for
+Slurm worker jobs), ``[robots]`` (which robots learn) and ``[protocol]`` (the learning
+protocol, METHOD §6; seconds per stage, Γ in 1/s)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from coroboree.errors import check_setting
 from coroboree.robot.control.params import seconds_to_frames
 
-BACKENDS = ("loky", "threading", "sequential", "dask", "ray")
+BACKENDS = ("loky", "threading", "sequential", "dask", "ray", "slurm")
 ROBOT_SOURCES = ("evolved", "legacy", "study")
 TEACHER_SIGNALS = ("as-recorded", "thinned")
 
 
+_WALLTIME = re.compile(r"^(\d+-)?\d+(:\d{1,2}){0,2}$")
+_MEMORY = re.compile(r"^\d+(\.\d+)?\s*([KMGT]i?B?)?$", re.IGNORECASE)
+
+
+@dataclass(frozen=True)
+class SlurmConfig:
+    """Slurm worker jobs for ``backend = "slurm"`` (dask-jobqueue's SLURMCluster).
+
+    Each Slurm job holds ``cores`` CPUs and runs that many single-threaded Dask workers, so
+    ``[runner] workers`` worker processes take ``ceil(workers / cores)`` jobs. With
+    ``maximum_jobs`` 0 that many jobs are kept (a lost job is replaced); otherwise the
+    number of jobs adapts between ``minimum_jobs`` and ``maximum_jobs`` to the work left.
+    An empty string leaves a setting to dask-jobqueue's own configuration
+    (``~/.config/dask/jobqueue.yaml``) or to Slurm's defaults. ``memory`` is per job
+    ("4GB"), ``walltime`` per job ("HH:MM:SS" or "D-HH:MM:SS")."""
+
+    queue: str = ""
+    account: str = ""
+    cores: int = 1
+    memory: str = "4GB"
+    walltime: str = "04:00:00"
+    job_extra_directives: tuple[str, ...] = ()
+    prologue: tuple[str, ...] = ()
+    worker_env: dict[str, str] = field(default_factory=dict)
+    python: str = ""
+    minimum_jobs: int = 0
+    maximum_jobs: int = 0
+    interface: str = ""
+    scheduler_host: str = ""
+    log_directory: str = ""
+    local_directory: str = ""
+    start_timeout: float = 0.0
+
+    def validate(self, key: str) -> None:
+        check_setting(self.cores >= 1, f"{key}.cores", "must be at least 1")
+        check_setting(
+            bool(_MEMORY.match(self.memory)),
+            f"{key}.memory",
+            f'expected an amount such as "4GB", got {self.memory!r}',
+        )
+        check_setting(
+            bool(_WALLTIME.match(self.walltime)),
+            f"{key}.walltime",
+            f"expected HH:MM:SS or D-HH:MM:SS, got {self.walltime!r}",
+        )
+        check_setting(
+            self.minimum_jobs >= 0 and (self.minimum_jobs == 0 or self.maximum_jobs > 0),
+            f"{key}.minimum_jobs",
+            "must be at least 0, and needs maximum_jobs (adaptive scaling) when it is not 0",
+        )
+        check_setting(
+            self.maximum_jobs == 0 or self.maximum_jobs >= max(1, self.minimum_jobs),
+            f"{key}.maximum_jobs",
+            "must be 0 (a fixed number of jobs) or at least minimum_jobs and 1",
+        )
+        check_setting(self.start_timeout >= 0, f"{key}.start_timeout", "must be at least 0")
+        for name, value in self.worker_env.items():
+            check_setting(
+                bool(re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]*", name)) and isinstance(value, str),
+                f"{key}.worker_env.{name}",
+                'expected NAME = "value" (a shell variable name and a string)',
+            )
+
+
 @dataclass(frozen=True)
 class RunnerConfig:
-    """How jobs are run: joblib backend, worker processes, Dask scheduler address."""
+    """How jobs are run: joblib backend, worker processes, Dask scheduler address, and the
+    Slurm worker jobs of the slurm backend."""
 
     backend: str = "loky"
     workers: int = 2
     scheduler: str = ""
+    slurm: SlurmConfig = field(default_factory=SlurmConfig)
 
     def validate(self, key: str) -> None:
         check_setting(
@@ -29,6 +97,12 @@ class RunnerConfig:
             f"unknown backend {self.backend!r}; expected one of {BACKENDS}",
         )
         check_setting(self.workers >= 1, f"{key}.workers", "must be at least 1")
+        check_setting(
+            not (self.backend == "slurm" and self.scheduler),
+            f"{key}.scheduler",
+            "the slurm backend starts its own scheduler: leave scheduler empty",
+        )
+        self.slurm.validate(f"{key}.slurm")
 
 
 @dataclass(frozen=True)

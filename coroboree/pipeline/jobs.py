@@ -127,8 +127,9 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
     """A joblib.Parallel for ``runner``, as a context (a Dask client lives as long as it).
 
     loky/threading: local worker processes/threads; dask: the scheduler at
-    ``runner.scheduler``, or a LocalCluster on loopback when none is given;
-    ray: ray's joblib backend. Sequential when there is one task or worker.
+    ``runner.scheduler``, or a LocalCluster on loopback when none is given; slurm: Dask
+    workers in Slurm jobs (:mod:`coroboree.pipeline.slurm`); ray: ray's joblib backend.
+    Sequential when there is one task or worker.
     """
     import joblib
 
@@ -136,7 +137,7 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
     if runner.backend == "sequential" or (workers == 1 and runner.backend in ("loky", "threading")):
         yield joblib.Parallel(n_jobs=1, backend="sequential", return_as="generator_unordered")
         return
-    if runner.backend == "dask":
+    if runner.backend in DASK_BACKENDS:
         with _dask_client(runner, workers), joblib.parallel_config(backend="dask"):
             yield joblib.Parallel(return_as="generator_unordered", batch_size=1)
         return
@@ -157,8 +158,18 @@ def _register_ray() -> None:
     register_ray()
 
 
+#: Backends whose workers are Dask workers (joblib's dask backend drives both).
+DASK_BACKENDS = ("dask", "slurm")
+
+
 @contextmanager
 def _dask_client(runner: RunnerConfig, workers: int) -> Iterator[Any]:
+    if runner.backend == "slurm":
+        from coroboree.pipeline.slurm import slurm_client
+
+        with slurm_client(runner, workers) as client:
+            yield client
+        return
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
@@ -308,14 +319,16 @@ def ordered_runner(
     """A ``runner(fn, tasks) -> [fn(task) ...]`` in order, for the evaluations inside one job.
 
     loky keeps its worker processes (and their compiled models) alive between
-    calls; with the dask backend one client serves every call.
+    calls; with the dask and slurm backends one client (and its workers) serves every call.
     """
     import joblib
 
-    if runner.backend == "sequential" or runner.workers == 1:
+    if runner.backend == "sequential" or (
+        runner.workers == 1 and runner.backend in ("loky", "threading")
+    ):
         yield lambda fn, tasks: [fn(t) for t in tasks]
         return
-    if runner.backend == "dask":
+    if runner.backend in DASK_BACKENDS:
         with _dask_client(runner, runner.workers), joblib.parallel_config(backend="dask"):
             par = joblib.Parallel(return_as="list")
             yield lambda fn, tasks: list(par(joblib.delayed(fn)(t) for t in tasks))
