@@ -97,7 +97,9 @@ class StateRecords:
                 os.close(fd)
         except OSError:
             return
-        self.entries(kind)[entry["key"]] = entry
+        entries = self._entries.get(kind)
+        if entries is not None:  # a record not read yet holds the line when it is read
+            entries[entry["key"]] = entry
 
     def forget(self, kind: str, key: str) -> None:
         """Drop job ``key``'s entry (by appending an empty one), if it has one."""

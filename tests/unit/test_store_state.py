@@ -144,6 +144,24 @@ def test_pipeline_status_verify(tmp_path, monkeypatch):
     assert (row["done"], row["corrupt"]) == (0, 1)
 
 
+def test_a_worker_writing_one_job_does_not_read_the_whole_record(tmp_path, monkeypatch, hashes):
+    """A worker opens a fresh Store per job: reading every line of the kind's record on each
+    write made a sweep's writes quadratic in its jobs."""
+    import coroboree.store.state as state_module
+
+    for x in range(20):
+        Store(tmp_path).write_job(JobSpec("demo", {"x": x}), {"t": _table(3)})
+    reads: list[str] = []
+    real = state_module.read_state
+    monkeypatch.setattr(state_module, "read_state", lambda path: reads.append(path) or real(path))
+    Store(tmp_path).write_job(JobSpec("demo", {"x": 20}), {"t": _table(3)})
+    assert reads == []
+    hashes.clear()
+    st = Store(tmp_path)  # a reader sees the appended line: no job is hashed again
+    assert all(st.status(JobSpec("demo", {"x": x})) == "done" for x in range(21))
+    assert hashes == [] and len(reads) == 1
+
+
 @pytest.mark.parametrize(
     "garbage",
     [
