@@ -15,6 +15,7 @@ one job.
 
 from __future__ import annotations
 
+import itertools
 import os
 import traceback
 from collections.abc import Callable, Iterator, Sequence
@@ -129,7 +130,8 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
     loky/threading: local worker processes/threads; dask: the scheduler at
     ``runner.scheduler``, or a LocalCluster on loopback when none is given; slurm: Dask
     workers in Slurm jobs (:mod:`coroboree.pipeline.slurm`); ray: ray's joblib backend.
-    Sequential when there is one task or worker.
+    Sequential when there is one task or worker. On Dask the calls go to the client itself
+    (:class:`_DaskMap`), not through joblib's Dask backend.
     """
     import joblib
 
@@ -138,8 +140,8 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
         yield joblib.Parallel(n_jobs=1, backend="sequential", return_as="generator_unordered")
         return
     if runner.backend in DASK_BACKENDS:
-        with _dask_client(runner, workers), joblib.parallel_config(backend="dask"):
-            yield joblib.Parallel(return_as="generator_unordered", batch_size=1)
+        with _dask_client(runner, workers) as client:
+            yield _DaskMap(client, dask_window(runner, workers))
         return
     if runner.backend == "ray":  # ray's joblib backend returns lists only: progress at the end
         _register_ray()
@@ -148,6 +150,46 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
     yield joblib.Parallel(
         n_jobs=workers, backend=runner.backend, return_as="generator_unordered", batch_size=1
     )
+
+
+class _DaskMap:
+    """``par(delayed_calls)`` on a Dask client, results as they finish, with at most
+    ``window`` calls in flight (more are submitted as results come back).
+
+    Not joblib's Dask backend: it scatters each argument over 1 kB (a job) to a worker before
+    the call, a round trip more per job, and keeps only twice the workers it saw at the start
+    in flight, so workers that join later (Slurm jobs) wait. Not everything at once either:
+    10,000 futures submitted together starved the scheduler on 2 cores until the client lost
+    its connection (measured)."""
+
+    def __init__(self, client: Any, window: int) -> None:
+        self.client = client
+        self.window = max(1, window)
+
+    def __call__(self, calls: Any) -> Iterator[Any]:
+        from distributed import as_completed
+
+        pending = iter(calls)
+
+        def submit(n: int) -> list[Any]:
+            return [
+                self.client.submit(fn, *args, pure=False, **kw)
+                for fn, args, kw in itertools.islice(pending, n)
+            ]
+
+        running = as_completed(submit(self.window))
+        for future in running:
+            for more in submit(1):
+                running.add(more)
+            yield future.result()
+
+
+def dask_window(runner: RunnerConfig, workers: int) -> int:
+    """Calls in flight on Dask: four per worker the run may have (Slurm's adaptive maximum
+    included), and at least 16."""
+    if runner.backend == "slurm" and runner.slurm.maximum_jobs:
+        workers = max(workers, runner.slurm.maximum_jobs * runner.slurm.cores)
+    return max(16, 4 * workers)
 
 
 def _register_ray() -> None:
@@ -186,13 +228,16 @@ def _dask_client(runner: RunnerConfig, workers: int) -> Iterator[Any]:
         with client:
             yield client
         return
-    cluster = LocalCluster(
-        n_workers=workers,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-    )
+    import dask
+
+    with dask.config.set({"distributed.worker.profile.enabled": False}):  # see slurm.WORKER_ENV
+        cluster = LocalCluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+        )
     with cluster, Client(cluster) as client:
         yield client
 
@@ -329,9 +374,8 @@ def ordered_runner(
         yield lambda fn, tasks: [fn(t) for t in tasks]
         return
     if runner.backend in DASK_BACKENDS:
-        with _dask_client(runner, runner.workers), joblib.parallel_config(backend="dask"):
-            par = joblib.Parallel(return_as="list")
-            yield lambda fn, tasks: list(par(joblib.delayed(fn)(t) for t in tasks))
+        with _dask_client(runner, runner.workers) as client:
+            yield lambda fn, tasks: client.gather(client.map(fn, list(tasks), pure=False))
         return
     if runner.backend == "ray":
         _register_ray()

@@ -27,8 +27,14 @@ from coroboree.config import RunnerConfig, SlurmConfig
 from coroboree.errors import CoroError
 
 #: Set in every worker job unless ``worker_env`` says otherwise: the parallelism is across
-#: jobs, so BLAS stays on one thread per worker (as on loky workers).
-SINGLE_THREADED = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: jobs, so BLAS stays on one thread per worker (as on loky workers); the Dask worker's
+#: statistical profiler (a thread sampling every 10 ms) is off, as on a LocalCluster.
+WORKER_ENV = {
+    "OMP_NUM_THREADS": "1",
+    "OPENBLAS_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False",
+}
 JOB_NAME = "coro-worker"
 
 
@@ -48,7 +54,7 @@ def job_bounds(slurm: SlurmConfig, workers: int) -> tuple[int, int]:
 
 def prologue(slurm: SlurmConfig) -> list[str]:
     """The job script's lines before the worker starts: the user's, then the environment."""
-    env = {**SINGLE_THREADED, **slurm.worker_env}
+    env = {**WORKER_ENV, **slurm.worker_env}
     return [*slurm.prologue, *(f"export {k}={shlex.quote(v)}" for k, v in env.items())]
 
 

@@ -138,3 +138,32 @@ def test_run_result_lists_its_reports_in_order():
     assert [what for what, _ in res.reports()] == ["free run", "pair", "trace", "pair"]
     assert [r for _, r in res.reports()][2] is sweeps[0].traces
     assert not res.ok
+
+
+def _slow_identity(x: int) -> int:
+    import time
+
+    time.sleep(0.01)
+    return x
+
+
+def test_dask_calls_are_all_run_with_a_bounded_number_in_flight():
+    pytest.importorskip("dask.distributed")
+    import joblib
+    from distributed import Client, LocalCluster
+
+    from coroboree.pipeline.jobs import _DaskMap, dask_window
+
+    cluster = LocalCluster(n_workers=1, threads_per_worker=2, processes=False)
+    with cluster, Client(cluster) as client:
+        par = _DaskMap(client, window=3)
+        seen = []
+        for x in par(joblib.delayed(_slow_identity)(i) for i in range(20)):
+            seen.append(x)
+            assert len(client.futures) <= 3 + 1  # the window, and the one just handed back
+        assert sorted(seen) == list(range(20))
+    slurm = RunnerConfig(backend="slurm", workers=2).slurm
+    assert dask_window(RunnerConfig(backend="dask", workers=2), 2) == 16
+    assert dask_window(RunnerConfig(backend="dask", workers=16), 16) == 64
+    adaptive = RunnerConfig(backend="slurm", slurm=type(slurm)(maximum_jobs=10, cores=4))
+    assert dask_window(adaptive, 2) == 160
