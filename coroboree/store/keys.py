@@ -7,6 +7,7 @@ ingredients give equal keys on every machine; a bumped version gives new keys.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 from collections.abc import Mapping
@@ -49,9 +50,11 @@ class JobSpec:
             "schema_version": SCHEMA_VERSION,
         }
 
-    @property
+    @functools.cached_property
     def key(self) -> str:
-        """sha256 of the canonical JSON of the ingredients."""
+        """sha256 of the canonical JSON of the ingredients; computed once per spec (a spec's
+        params and inputs are not changed after it is made), as status checks of many jobs
+        ask for it several times each."""
         return hashlib.sha256(canonical_json(self.ingredients()).encode()).hexdigest()
 
     def seed(self, salt: str = "") -> int:

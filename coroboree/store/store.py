@@ -240,6 +240,8 @@ class Store:
         verify: re-hash every table instead of trusting the state record (``usable``).
         """
         key = spec.key
+        if not verify and self._state_holds(spec.kind, key):  # the common case, 3 stats
+            return "done"
         if os.path.exists(self._job_folder(spec.kind, key)):
             return "done" if self.usable(spec.kind, key, verify) else "corrupt"
         if self.failed_path(spec.kind, key).exists():
