@@ -1,0 +1,111 @@
+"""A model of the paper's scale on W workers from measured task times and overheads.
+
+Evolution runs one NSGA-III run after another (each evolution and filter-evolution job runs
+in the ``coro`` process; its evaluations are the parallel part), and a generation waits for
+its slowest evaluation: its wall time is the makespan of its population's evaluations handed
+in order to the first free worker, each evaluation lengthened by the backend's per-task
+overhead, and never less than the scheduler's serial cost of the generation's tasks. Pair
+jobs are independent: a sweep is one makespan of all its jobs, each lengthened by the
+per-task overhead and the store's cost of a job. Task times are drawn from measured samples
+(seeded), so the makespan sees their spread. Where workers share fewer cores than there are
+workers (16 processes on this 2-core machine), all the CPU work — the tasks', the store's and
+the machinery's own — over the cores bounds a batch too.
+
+All times are seconds.
+"""
+
+from __future__ import annotations
+
+import heapq
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class Overheads:
+    """One backend's measured costs, in seconds per task: ``per_task_s`` a worker waits per
+    task beyond its compute (dispatch and result; worker-seconds), ``cpu_per_task_s`` the CPU
+    the machinery itself spends per task (scheduler, client, worker), ``store_s`` the CPU of a
+    store-writing job's status check, atomic write and done-record, ``serial_s`` the
+    scheduler's time per task that no number of workers shortens, ``background_cores`` the
+    cores that the scheduler and idle workers keep busy whatever the tasks (heartbeats,
+    monitors) — it matters only where workers share cores."""
+
+    per_task_s: float
+    cpu_per_task_s: float = 0.0
+    store_s: float = 0.0
+    serial_s: float = 0.0
+    background_cores: float = 0.0
+
+
+def makespan(durations: Sequence[float], workers: int) -> float:
+    """Wall seconds of ``durations`` handed in order to whichever of ``workers`` is free first."""
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    if len(durations) <= workers:
+        return float(max(durations, default=0.0))
+    free = [0.0] * workers
+    for d in durations:
+        heapq.heappush(free, heapq.heappop(free) + float(d))
+    return max(free)
+
+
+def batch_seconds(
+    durations: Sequence[float],
+    workers: int,
+    costs: Overheads,
+    jobs: bool = False,
+    cores: int | None = None,
+) -> float:
+    """One barrier-bounded batch (a generation, or a whole sweep) of tasks: the longest of
+    the makespan of the lengthened tasks, the scheduler's serial time, and — when the
+    ``workers`` share ``cores`` CPUs (None: each has its own) — all the CPU work over the
+    cores that the machinery's background leaves. ``jobs``: the tasks are store-writing jobs."""
+    store = costs.store_s if jobs else 0.0
+    latency = makespan([d + costs.per_task_s + store for d in durations], workers)
+    serial = len(durations) * costs.serial_s
+    if cores is None:
+        return max(latency, serial)
+    free = max(0.1, cores - costs.background_cores)
+    cpu = (float(sum(durations)) + len(durations) * (costs.cpu_per_task_s + store)) / free
+    return max(latency, serial, cpu)
+
+
+@dataclass(frozen=True)
+class Stage:
+    """A part of the study: ``batches`` batches one after the other, each of ``tasks`` tasks
+    whose times are drawn from ``sample``; ``jobs``: store-writing jobs (pairs), not evaluations."""
+
+    name: str
+    batches: int
+    tasks: int
+    sample: tuple[float, ...]
+    jobs: bool = False
+
+
+def stage_seconds(
+    stage: Stage,
+    workers: int,
+    costs: Overheads,
+    cores: int | None = None,
+    draws: int = 20,
+    seed: int = 0,
+) -> float:
+    """Wall seconds of ``stage`` on ``workers``: the mean of ``draws`` simulated batches
+    (task times resampled from the stage's sample) times its number of batches."""
+    rng = np.random.default_rng(seed)
+    sample = np.asarray(stage.sample, dtype=np.float64)
+    per_batch = [
+        batch_seconds(rng.choice(sample, stage.tasks), workers, costs, stage.jobs, cores)
+        for _ in range(draws)
+    ]
+    return float(np.mean(per_batch)) * stage.batches
+
+
+def efficiency(stage: Stage, workers: int, costs: Overheads) -> float:
+    """Useful worker-seconds over the workers' wall-seconds: mean task time × tasks ×
+    batches / (workers × wall)."""
+    useful = float(np.mean(stage.sample)) * stage.tasks * stage.batches
+    return useful / (workers * stage_seconds(stage, workers, costs))

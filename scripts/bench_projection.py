@@ -1,0 +1,447 @@
+"""The paper's scale on 16, 64 and 256 workers, from measured task times and overheads.
+
+    python scripts/bench_projection.py --scale docs/figures/scale --validate
+
+Reads what ``scripts/bench_scale.py`` measured in the ``--scale`` folder (``overhead_1k.json``,
+``overhead_10k.json``: per-job overhead of store-writing pair jobs; ``dispatch.json``: per-task
+overhead of evaluation tasks; ``dispatch_serial.json``: the serial cost per task), times
+samples of the paper's own tasks in this process (``configs/paper.toml``: locomotion
+individuals of 3 evaluations × 3 stages × 10 s, filter individuals of 4 episodes × 30 s on a
+study robot, pair jobs of the 60 s protocol), and projects each part of the study with the
+model of :mod:`coroboree.pipeline.scale_model` (one run after another, a generation waits for
+its slowest evaluation). Overheads measured with up to 16 workers are used unchanged beyond 16
+(an extrapolation). ``--validate`` also runs two whole paper-scale generations per body on the
+local workers (``coro bench generation``'s code) and prints them beside the model's 2-worker
+figure. Writes ``projection.json`` and ``projection.png`` into the ``--scale`` folder.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from coroboree.config import RunnerConfig, load_config
+from coroboree.pipeline.scale_model import Overheads, Stage, efficiency, stage_seconds
+
+REPO = Path(__file__).resolve().parents[1]
+WORKERS = (2, 16, 64, 256)
+MORPHOLOGIES = ("quad", "hex")
+
+
+def _timed(fn, tasks) -> list[float]:
+    fn(tasks[0])  # compile and build the model once
+    out = []
+    for t in tasks:
+        start = time.perf_counter()
+        fn(t)
+        out.append(time.perf_counter() - start)
+    return out
+
+
+def task_samples(n: int, legacy: Path) -> dict[str, list[float]]:
+    """Seconds per task of the paper's parts, ``n`` tasks each, on one core of this machine."""
+    from coroboree.method.evolution.problems import (
+        entrainment_problem,
+        evaluate_entrainment,
+        evaluate_locomotion,
+        locomotion_problem,
+    )
+    from coroboree.pipeline.robotsets import study_robots
+    from coroboree.robot.morphology import get_morphology
+    from coroboree.store.store import Store
+
+    paper = load_config("paper")
+    rng = np.random.default_rng(7)
+    out: dict[str, list[float]] = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        robots = study_robots(Store(Path(tmp) / "store"), legacy, kept_only=False)
+    for morph in MORPHOLOGIES:
+        layout = get_morphology(morph)
+        problem = locomotion_problem(morph, paper.evolution, 11, body=paper.body(morph))
+        X = rng.integers(1, 11, (n, layout.genotype_length))
+        out[f"locomotion {morph}"] = _timed(evaluate_locomotion, problem.tasks(X, 1))
+        robot = next(r for r in robots if r.morphology == morph)
+        filters = entrainment_problem(
+            morph, robot.cpg_body, 40.0, paper.filter_evolution, 11, body=paper.body(morph)
+        )
+        F = rng.integers(1, 11, (n, layout.filter_genes))
+        out[f"filters {morph}"] = _timed(evaluate_entrainment, filters.tasks(F, 60))
+    out["pairs"] = pair_sample(n, legacy)
+    return out
+
+
+def pair_sample(n: int, legacy: Path) -> list[float]:
+    """Seconds per pair job of the 60 s protocol (compute only), ``n`` random study pairs."""
+    from coroboree.api.pairs import record_free
+    from coroboree.config import config_from_dict
+    from coroboree.pipeline import plan
+    from coroboree.pipeline.pairs import compute_pair
+    from coroboree.store.store import Store
+
+    cfg = config_from_dict(
+        {"name": "projection", "robots": {"source": "study", "legacy_path": str(legacy)}}
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        store = Store(Path(tmp) / "store")
+        free = record_free(cfg, store)
+        specs = plan.pair_specs(cfg, free.free, 10.0)
+        chosen = random.Random(0).sample(specs, min(n, len(specs)))
+        return _timed(lambda p: compute_pair(p.spec, store), chosen)
+
+
+def stages(samples: dict[str, list[float]]) -> list[Stage]:
+    """The paper's study (configs/paper.toml) as barrier-bounded batches of measured tasks."""
+    paper = load_config("paper")
+    evo, filt = paper.evolution, paper.filter_evolution
+    out = []
+    for morph in MORPHOLOGIES:
+        loco = tuple(samples[f"locomotion {morph}"])
+        out.append(Stage(f"locomotion {morph}", evo.runs * evo.generations, evo.population, loco))
+        scale = evo.final_evaluations / evo.evaluations  # re-evaluation: 15 evaluations each
+        out.append(
+            Stage(
+                f"re-evaluation {morph}", evo.runs, evo.population, tuple(scale * t for t in loco)
+            )
+        )
+        out.append(
+            Stage(
+                f"filters {morph}",
+                evo.runs * 4 * filt.generations,
+                filt.population,
+                tuple(samples[f"filters {morph}"]),
+            )
+        )
+    pairs = tuple(samples["pairs"])
+    out.append(Stage("pairs (930 per Γ)", len(paper.protocol.gammas), 930, pairs, jobs=True))
+    return out
+
+
+def _by_workers(rows: list[dict], backend: str, key: str) -> dict[int, float]:
+    return {r["workers"]: r[key] for r in rows if r["backend"] == backend}
+
+
+def _at(table: dict[int, float], workers: int) -> float:
+    """The value measured at ``workers``, else at the largest measured count below it."""
+    below = [w for w in table if w <= workers]
+    return table[max(below)] if below else table[min(table)]
+
+
+def _read(scale: Path, name: str) -> dict:
+    return json.loads((scale / name).read_text())
+
+
+def store_seconds(scale: Path) -> float:
+    """The store's cost of one pair job (status check, atomic write, done-record, and the
+    runner's own loop): the sequential run's wall beyond its jobs' compute, per job."""
+    runs = _read(scale, "overhead_1k.json")["runs"]
+    (seq,) = [r for r in runs if r["backend"] == "sequential"]
+    return max(0.0, seq["per_job_overhead_s"])
+
+
+def overheads(scale: Path) -> dict[str, dict[int, Overheads]]:
+    """Per backend and worker count the model's costs: the dispatch latency per task and the
+    cores the machinery keeps busy, from idle-waiting tasks; the serial time and CPU per task,
+    from zero-length tasks (less the background's share); the store's cost, from the
+    sequential run. None of them comes from the runs of pair jobs the model is checked on."""
+    tasks = _read(scale, "dispatch.json")["runs"]
+    serial = _read(scale, "dispatch_serial.json")["runs"]
+    store = store_seconds(scale)
+    out: dict[str, dict[int, Overheads]] = {}
+    for backend in ("loky", "dask", "slurm"):
+        latency = _by_workers(tasks, backend, "per_task_overhead_s")
+        background = _by_workers(tasks, backend, "machinery_cores")
+        ser = _by_workers(serial, backend, "wall_per_task_s")
+        cpu = _by_workers(serial, backend, "cpu_per_task_s")
+        if not (latency and ser):
+            continue
+        counts = (2,) if backend == "loky" else WORKERS
+        out[backend] = {}
+        for w in counts:
+            b = _at(background, w)
+            own_cpu = max(0.0, _at(cpu, w) - b * _at(ser, w))
+            out[backend][w] = Overheads(max(0.0, _at(latency, w)), own_cpu, store, _at(ser, w), b)
+    return out
+
+
+def check(scale: Path, costs: dict[str, dict[int, Overheads]]) -> list[dict]:
+    """The model's wall time of each measured run of cheap pair jobs (bench_scale.py overhead)
+    on this machine's cores, against the measured wall."""
+    out = []
+    for name in ("overhead_1k.json", "overhead_10k.json"):
+        if not (scale / name).exists():
+            continue
+        data = _read(scale, name)
+        for run in data["runs"]:
+            backend, w = run["backend"], run["workers"]
+            if backend not in costs:
+                continue
+            # the run's own jobs' compute (CPU seconds where they ran), in their order
+            stage = Stage("check", 1, data["jobs"], tuple(run["compute_s"]), jobs=True)
+            measured = costs[backend]
+            c = measured[max((k for k in measured if k <= w), default=min(measured))]
+            model = stage_seconds(stage, w, c, cores=data["cores"], draws=1)
+            out.append(
+                {
+                    "backend": backend,
+                    "workers": w,
+                    "jobs": data["jobs"],
+                    "measured_s": run["wall_s"],
+                    "model_s": model,
+                    "ratio": model / run["wall_s"],
+                }
+            )
+    return out
+
+
+def _wall_ms(row: dict, cores: int) -> float:
+    """A pair-job run's wall overhead per job, ms (derived for files written before the field)."""
+    if "wall_overhead_per_job_s" in row:
+        return 1e3 * row["wall_overhead_per_job_s"]
+    return 1e3 * row["per_job_overhead_s"] / min(row["workers"], cores)
+
+
+def figure(scale: Path, table: dict, out: Path) -> None:
+    """Three panels: dispatch latency per task, pair jobs' wall overhead, the projection."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a, b, c) = plt.subplots(1, 3, figsize=(15, 4.4))
+    colours = {"loky": "C0", "dask": "C1", "slurm": "C2"}
+    for name, style, tag in (
+        ("dispatch_joblib.json", ":", "via joblib"),
+        ("dispatch.json", "-", ""),
+    ):
+        if not (scale / name).exists():
+            continue
+        rows = _read(scale, name)["runs"]
+        for backend, colour in colours.items():
+            pts = sorted(
+                (r["workers"], 1e3 * r["per_task_overhead_s"])
+                for r in rows
+                if r["backend"] == backend
+            )
+            if pts and not (tag and backend == "loky"):
+                a.plot(
+                    *zip(*pts, strict=True),
+                    ls=style,
+                    marker="o",
+                    color=colour,
+                    label=f"{backend} {tag}".strip(),
+                )
+    a.set(
+        xscale="log",
+        yscale="log",
+        xlabel="workers (on 2 cores)",
+        ylabel="ms of a worker per task",
+        title="Dispatch: 50 ms idle-waiting tasks",
+    )
+    a.set_xscale("log", base=2)
+    a.legend(fontsize=7)
+    for name, style, tag in (
+        ("overhead_1k_joblib.json", ":", "1,000 jobs via joblib"),
+        ("overhead_1k.json", "-", "1,000 jobs"),
+        ("overhead_10k.json", "none", "10,000 jobs"),
+    ):
+        if not (scale / name).exists():
+            continue
+        data = _read(scale, name)
+        for backend, colour in colours.items():
+            pts = sorted(
+                (r["workers"], _wall_ms(r, data["cores"]))
+                for r in data["runs"]
+                if r["backend"] == backend
+            )
+            if pts:
+                b.plot(
+                    *zip(*pts, strict=True),
+                    ls=style,
+                    marker="s" if style == "none" else "o",
+                    ms=9 if style == "none" else 5,
+                    color=colour,
+                    label=f"{backend}, {tag}",
+                )
+    b.axhline(10, color="grey", lw=0.8, ls="--")
+    b.set_xscale("log", base=2)
+    b.set(
+        xlabel="workers (on 2 cores)",
+        ylabel="wall ms per job beyond its compute",
+        title="Cheap pair jobs (10 s protocol), store writes included",
+    )
+    b.legend(fontsize=7)
+    for backend in ("dask", "slurm"):
+        hours = table.get(backend)
+        if hours:
+            ws = sorted(int(w) for w in hours)
+            c.plot(
+                ws,
+                [hours[str(w)]["total_h"] for w in ws],
+                marker="o",
+                color=colours[backend],
+                label=f"{backend}: model",
+            )
+    ideal = table.get("dask") or table.get("slurm")
+    if ideal:
+        ws = sorted(int(w) for w in ideal)
+        c.plot(
+            ws,
+            [ideal[str(w)]["useful_h"] for w in ws],
+            ls="--",
+            color="grey",
+            label="no overhead, no barrier",
+        )
+    c.set_xscale("log", base=2)
+    c.set_yscale("log")
+    c.set(
+        xlabel="workers (one core each)", ylabel="wall hours", title="The paper's study, projected"
+    )
+    c.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+
+
+def store_figure(scale: Path, out: Path) -> list[dict]:
+    """µs per job of each store-wide call against the number of jobs (``status_*.json`` of
+    scripts/bench_status.py), warm and cold state record; returns the rows drawn."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    runs = sorted(
+        (json.loads(p.read_text()) for p in scale.glob("status_*.json")), key=lambda d: d["jobs"]
+    )
+    if not runs:
+        return []
+    rows = [
+        {"jobs": d["jobs"], **c, "us_per_job": 1e6 * c["seconds"] / d["jobs"]}
+        for d in runs
+        for c in d["calls"]
+    ]
+    rows += [
+        {
+            "jobs": d["jobs"],
+            "call": "write",
+            "mode": "Store.write_job (pairs)",
+            "seconds": d["write_s"]["pairs"],
+            "us_per_job": 1e6 * d["write_s"]["pairs"] / d["n"],
+        }
+        for d in runs
+    ]
+    fig, ax = plt.subplots(figsize=(7.5, 4.4))
+    for i, (call, mode) in enumerate(sorted({(r["call"], r["mode"]) for r in rows})):
+        if "verify" in mode or "2nd" in mode:
+            continue
+        pts = sorted(
+            (r["jobs"], r["us_per_job"]) for r in rows if (r["call"], r["mode"]) == (call, mode)
+        )
+        ax.plot(
+            *zip(*pts, strict=True),
+            marker="o",
+            color=f"C{i % 10}",
+            ls="-" if "warm" in mode or call == "write" else ":",
+            label=f"{call}, {mode}",
+        )
+    ax.set(
+        xscale="log",
+        yscale="log",
+        xlabel="done jobs in the store",
+        ylabel="µs per job (flat = linear growth)",
+        title="The store's calls at 1k, 10k, 100k jobs",
+    )
+    ax.legend(fontsize=6.5, ncol=2)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    return rows
+
+
+def validate(samples: dict[str, list[float]]) -> dict[str, list[float]]:
+    """Two whole paper-scale generations per body on 2 loky workers, timed."""
+    from coroboree.pipeline.bench_evolution import bench_generations
+
+    paper = load_config("paper")
+    out = {}
+    for morph in MORPHOLOGIES:
+        g = bench_generations(morph, paper.evolution, RunnerConfig(workers=2), 2, paper.body(morph))
+        out[morph] = list(g.seconds)
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--scale", type=Path, default=REPO / "docs" / "figures" / "scale")
+    parser.add_argument("--samples", type=int, default=40, help="tasks timed per part")
+    parser.add_argument("--legacy", type=Path, default=REPO.parent / "shared" / "legacy")
+    parser.add_argument("--validate", action="store_true")
+    args = parser.parse_args(argv)
+    costs = overheads(args.scale)
+    t = time.perf_counter()
+    samples = task_samples(args.samples, args.legacy)
+    print(f"task samples timed in {time.perf_counter() - t:.0f} s (one core):")
+    for name, s in samples.items():
+        print(f"  {name:20s} mean {np.mean(s):6.3f} s, max {np.max(s):6.3f} s ({len(s)} tasks)")
+    parts = stages(samples)
+    table: dict[str, dict[str, dict]] = {}
+    for backend, per_w in costs.items():
+        table[backend] = {}
+        for w, c in per_w.items():
+            secs = {s.name: stage_seconds(s, w, c) for s in parts}
+            useful = sum(float(np.mean(s.sample)) * s.tasks * s.batches for s in parts) / w
+            table[backend][str(w)] = {
+                "overheads": vars(c),
+                "hours": {k: v / 3600 for k, v in secs.items()},
+                "efficiency": {s.name: efficiency(s, w, c) for s in parts},
+                "total_h": sum(secs.values()) / 3600,
+                "useful_h": useful / 3600,
+            }
+    print(
+        f"\n{'backend':8s} {'workers':>7s} {'total h':>8s} {'no-overhead h':>14s} "
+        f"{'loco gen s (quad/hex)':>22s} {'sweep min':>9s}"
+    )
+    paper = load_config("paper")
+    gens = paper.evolution.runs * paper.evolution.generations
+    for backend, per_w in table.items():
+        for w, row in per_w.items():
+            h = row["hours"]
+            gq = 3600 * h["locomotion quad"] / gens
+            gh = 3600 * h["locomotion hex"] / gens
+            sweep = 60 * h["pairs (930 per Γ)"] / len(paper.protocol.gammas)
+            print(
+                f"{backend:8s} {w:>7s} {row['total_h']:8.1f} {row['useful_h']:14.1f} "
+                f"{gq:10.1f} / {gh:<9.1f} {sweep:9.2f}"
+            )
+    checked = check(args.scale, costs)
+    print("\nthe model against measured runs of cheap pair jobs on this machine:")
+    for row in checked:
+        print(
+            f"  {row['backend']}:{row['workers']:<3d} {row['jobs']:>6,d} jobs: measured "
+            f"{row['measured_s']:7.1f} s, model {row['model_s']:7.1f} s, ratio {row['ratio']:.2f}"
+        )
+    result = {"samples": samples, "projection": table, "check": checked}
+    if args.validate:
+        measured = validate(samples)
+        result["validation"] = measured
+        loky = table.get("loky", {}).get("2")
+        for morph in MORPHOLOGIES:
+            model = 3600 * loky["hours"][f"locomotion {morph}"] / gens if loky else float("nan")
+            print(
+                f"validation {morph}: measured generations {measured[morph]} s on 2 loky "
+                f"workers; model {model:.1f} s"
+            )
+    (args.scale / "projection.json").write_text(json.dumps(result, indent=1) + "\n")
+    figure(args.scale, table, args.scale / "projection.png")
+    result["store"] = store_figure(args.scale, args.scale / "store.png")
+    print(f"wrote {args.scale / 'projection.json'} and projection.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
