@@ -146,27 +146,24 @@ def store_seconds(scale: Path) -> float:
 
 
 def overheads(scale: Path) -> dict[str, dict[int, Overheads]]:
-    """Per backend and worker count the model's costs: the dispatch latency per task and the
-    cores the machinery keeps busy, from idle-waiting tasks; the serial time and CPU per task,
-    from zero-length tasks (less the background's share); the store's cost, from the
-    sequential run. None of them comes from the runs of pair jobs the model is checked on."""
+    """Per backend and worker count the model's costs: the dispatch latency and the
+    machinery's CPU per task, from idle-waiting tasks at that worker count; the serial time per
+    task, from zero-length tasks; the store's cost, from the sequential run. None of them comes
+    from the runs of pair jobs the model is checked on."""
     tasks = _read(scale, "dispatch.json")["runs"]
     serial = _read(scale, "dispatch_serial.json")["runs"]
     store = store_seconds(scale)
     out: dict[str, dict[int, Overheads]] = {}
     for backend in ("loky", "dask", "slurm"):
         latency = _by_workers(tasks, backend, "per_task_overhead_s")
-        background = _by_workers(tasks, backend, "machinery_cores")
+        cpu = _by_workers(tasks, backend, "cpu_per_task_s")
         ser = _by_workers(serial, backend, "wall_per_task_s")
-        cpu = _by_workers(serial, backend, "cpu_per_task_s")
         if not (latency and ser):
             continue
         counts = (2,) if backend == "loky" else WORKERS
-        out[backend] = {}
-        for w in counts:
-            b = _at(background, w)
-            own_cpu = max(0.0, _at(cpu, w) - b * _at(ser, w))
-            out[backend][w] = Overheads(max(0.0, _at(latency, w)), own_cpu, store, _at(ser, w), b)
+        out[backend] = {
+            w: Overheads(max(0.0, _at(latency, w)), _at(cpu, w), store, _at(ser, w)) for w in counts
+        }
     return out
 
 
@@ -337,17 +334,19 @@ def store_figure(scale: Path, out: Path) -> list[dict]:
         for d in runs
     ]
     fig, ax = plt.subplots(figsize=(7.5, 4.4))
-    for i, (call, mode) in enumerate(sorted({(r["call"], r["mode"]) for r in rows})):
-        if "verify" in mode or "2nd" in mode:
+    calls = ["summary", "status", "sql", "gc", "report", "write"]
+    for call, mode in sorted({(r["call"], r["mode"]) for r in rows}):
+        if "verify" in mode:
             continue
         pts = sorted(
             (r["jobs"], r["us_per_job"]) for r in rows if (r["call"], r["mode"]) == (call, mode)
         )
+        warm = "warm" in mode or call == "write"
         ax.plot(
             *zip(*pts, strict=True),
-            marker="o",
-            color=f"C{i % 10}",
-            ls="-" if "warm" in mode or call == "write" else ":",
+            marker="o" if warm else "x",
+            ls="-" if warm else ":",
+            color=f"C{calls.index(call)}",
             label=f"{call}, {mode}",
         )
     ax.set(
@@ -381,10 +380,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--samples", type=int, default=40, help="tasks timed per part")
     parser.add_argument("--legacy", type=Path, default=REPO.parent / "shared" / "legacy")
     parser.add_argument("--validate", action="store_true")
+    parser.add_argument(
+        "--reuse-samples", action="store_true", help="the task times of the last projection.json"
+    )
     args = parser.parse_args(argv)
     costs = overheads(args.scale)
     t = time.perf_counter()
-    samples = task_samples(args.samples, args.legacy)
+    if args.reuse_samples:
+        samples = json.loads((args.scale / "projection.json").read_text())["samples"]
+    else:
+        samples = task_samples(args.samples, args.legacy)
     print(f"task samples timed in {time.perf_counter() - t:.0f} s (one core):")
     for name, s in samples.items():
         print(f"  {name:20s} mean {np.mean(s):6.3f} s, max {np.max(s):6.3f} s ({len(s)} tasks)")
