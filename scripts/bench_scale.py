@@ -47,7 +47,7 @@ from pathlib import Path
 from typing import Any
 
 from coroboree.config import RunnerConfig, SlurmConfig, config_from_dict
-from coroboree.pipeline.jobs import Job, ordered_runner, run_jobs
+from coroboree.pipeline.jobs import Job, Silent, ordered_runner, run_jobs
 from coroboree.store.store import Store
 
 REPO = Path(__file__).resolve().parents[1]
@@ -74,7 +74,7 @@ def runner_for(backend: str, workers: int, logs: Path) -> RunnerConfig:
     return RunnerConfig(backend=backend, workers=workers, slurm=slurm)
 
 
-class Clock:
+class Clock(Silent):
     """A Progress that records when each job finished (seconds since ``begin``)."""
 
     def __init__(self) -> None:
@@ -86,15 +86,6 @@ class Clock:
 
     def advance(self, desc: str, failed: int) -> None:
         self.times.append(time.perf_counter() - self.start)
-
-    def end(self, desc: str) -> None:
-        pass
-
-    def evaluations(self, label: str, done: int, total: int, best: tuple[float, ...]) -> None:
-        pass
-
-    def note(self, line: str) -> None:
-        pass
 
 
 def pair_jobs(base: Path, legacy: Path, n: int) -> list[Job]:
