@@ -73,15 +73,17 @@ def pairs_outcome(result: Any, sweep_lines: bool = True) -> bool:
     for s in result.sweeps:
         rep = s.report
         bad |= report_failures(rep, "pair")
+        variant = getattr(s, "learned_stage", "paper")
+        at = f"Γ={s.gamma:g}" + ("" if variant == "paper" else f" {variant}")
         if sweep_lines:
             state = f"sweep {s.sweep_key[:12]}" if s.sweep_key else "sweep incomplete"
             echo(
-                f"Γ={s.gamma:g}: {rep.total} pairs, {rep.already_done} already done, {rep.ran} run, {len(rep.failed)} failed; {state}"
+                f"{at}: {rep.total} pairs, {rep.already_done} already done, {rep.ran} run, {len(rep.failed)} failed; {state}"
             )
         if s.traces is not None:
             bad |= report_failures(s.traces, "trace")
             if sweep_lines:
-                echo(f"Γ={s.gamma:g}: traces of {s.traces.total} telling pairs, {s.traces.ran} run")
+                echo(f"{at}: traces of {s.traces.total} telling pairs, {s.traces.ran} run")
     return bad
 
 

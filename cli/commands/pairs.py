@@ -49,11 +49,21 @@ def pairs(
         ),
     ] = None,
     impulse: ImpulseOpt = None,
+    learned_stage: Annotated[
+        str | None,
+        typer.Option(
+            "--learned-stage",
+            help="Learned-stage variants, comma-separated: paper, floor, slow, rehearse, afo (default: the config's); one sweep per variant and Γ.",
+            metavar="V,...",
+        ),
+    ] = None,
 ) -> None:
     """Every teacher x learner pair through the learning protocol, one job per pair; done pairs are skipped."""
     from coroboree import api
 
     cfg, st = opts.config(config)
+    if learned_stage:
+        cfg = api.with_learned_stages(cfg, learned_stage.split(","))
     gammas: tuple[float, ...] | None = gamma  # type: ignore[assignment]  (parsed: numbers_parser)
     if teachers_wav is not None:
         from coroboree.cli.commands.sound import sound_pairs

@@ -50,6 +50,7 @@ from coroboree.api.pairs import (
     record_free,
     robot_set,
     run_pairs,
+    with_learned_stages,
 )
 from coroboree.api.pipeline import (
     RunResult,

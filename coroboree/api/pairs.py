@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -78,17 +80,20 @@ def record_free(
 
 @dataclass(frozen=True)
 class SweepResult:
-    """One Γ of ``coro pairs``: the pair jobs' report, the sweep key (None if incomplete) and
-    the report of the telling pairs' trace jobs (None without a sweep)."""
+    """One Γ (and learned-stage variant) of ``coro pairs``: the pair jobs' report, the sweep
+    key (None if incomplete) and the report of the telling pairs' trace jobs (None without a
+    sweep)."""
 
     gamma: float
     report: RunReport
     sweep_key: str | None
     traces: RunReport | None = None
+    learned_stage: str = "paper"
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "gamma": self.gamma,
+            "learned_stage": self.learned_stage,
             "sweep_key": self.sweep_key,
             "report": _report_dict(self.report),
             "traces": None if self.traces is None else _report_dict(self.traces),
@@ -112,6 +117,13 @@ class PairsResult:
             "free": self.free.to_dict(),
             "sweeps": [s.to_dict() for s in self.sweeps],
         }
+
+
+def with_learned_stages(cfg: ExperimentConfig, names: Sequence[str]) -> ExperimentConfig:
+    """The config with its learned-stage variants replaced (``coro pairs --learned-stage``)."""
+    protocol = dataclasses.replace(cfg.protocol, learned_stages=tuple(n.strip() for n in names))
+    protocol.validate("protocol")
+    return dataclasses.replace(cfg, protocol=protocol)
 
 
 def check_gammas(gammas: tuple[float, ...]) -> None:
@@ -142,10 +154,11 @@ def run_pairs(
     info = {"config": cfg.name, "robots": source or cfg.robots.source}
     out = []
     for gamma in gammas:
-        planned = plan.pair_specs(cfg, free.teachers, gamma, free.free, keep)
-        run = run_pair_sweep(cfg, store, gamma, planned, info, resume, progress)
-        key = None if run.record is None else run.record.key
-        out.append(SweepResult(gamma, run.report, key, run.traces))
+        for variant in cfg.protocol.learned_stages:
+            planned = plan.pair_specs(cfg, free.teachers, gamma, free.free, keep, variant)
+            run = run_pair_sweep(cfg, store, gamma, planned, info, resume, progress)
+            key = None if run.record is None else run.record.key
+            out.append(SweepResult(gamma, run.report, key, run.traces, variant))
     return PairsResult(free, tuple(out))
 
 

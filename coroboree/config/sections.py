@@ -143,8 +143,11 @@ class ProtocolConfig:
     stage_seeds: str = "learner"
     period: str = "ours"
     teacher_signal: str = "as-recorded"
+    learned_stages: tuple[str, ...] = ("paper",)
 
     def validate(self, key: str) -> None:
+        from coroboree.robot.control.learned_stage import LEARNED_STAGES
+
         check_setting(
             self.seconds >= 10.0,
             f"{key}.seconds",
@@ -176,6 +179,20 @@ class ProtocolConfig:
             self.teacher_signal in TEACHER_SIGNALS,
             f"{key}.teacher_signal",
             f"expected one of {TEACHER_SIGNALS}",
+        )
+        check_setting(
+            len(self.learned_stages) > 0, f"{key}.learned_stages", "must list at least one value"
+        )
+        for v in self.learned_stages:
+            check_setting(
+                v in LEARNED_STAGES,
+                f"{key}.learned_stages",
+                f"expected each of {LEARNED_STAGES}, got {v!r}",
+            )
+        check_setting(
+            len(set(self.learned_stages)) == len(self.learned_stages),
+            f"{key}.learned_stages",
+            "lists a variant twice",
         )
 
     @property

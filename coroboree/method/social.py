@@ -17,19 +17,21 @@ The arithmetic follows Appendix A exactly, so that the reference traces in
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 
 from coroboree.method import metrics
 from coroboree.robot.bodies.base import Body
+from coroboree.robot.control import learned_stage as variants
 from coroboree.robot.control.controller import Controller
 from coroboree.robot.control.lif import LIFFeedback
 from coroboree.robot.control.params import FRAME_SECONDS
 from coroboree.robot.sim.episode import Trajectory, run_episode
 
 HOMEOSTASIS_RULES = ("paper", "published")
+LEARNED_STAGES = variants.LEARNED_STAGES
 STAGE_SEEDS = ("learner", "pair")
 
 
@@ -51,7 +53,8 @@ class ProtocolParams:
     period: the period convention of ``metrics.periodicity`` ("ours": the true
     lag; "authors": the authors' routine, one frame less) for the learner's
     sync period P (delays, θ), the reported periods and the teacher's period
-    in d(X, Y).
+    in d(X, Y); learned_stage: the self-sync stage's variant (``robot.control.learned_stage``;
+    "paper" is stage 4 as the study ran it).
     """
 
     n_frames: int = 4000
@@ -70,6 +73,7 @@ class ProtocolParams:
     peak_distance: float = 0.05
     stage_seeds: str = "learner"
     period: str = "ours"
+    learned_stage: str = "paper"
 
     def __post_init__(self) -> None:
         if self.gamma <= 0:
@@ -84,6 +88,10 @@ class ProtocolParams:
             raise ValueError(
                 f"period must be one of {metrics.PERIOD_CONVENTIONS}, got {self.period!r}"
             )
+        if self.learned_stage not in LEARNED_STAGES:
+            raise ValueError(
+                f"learned_stage must be one of {LEARNED_STAGES}, got {self.learned_stage!r}"
+            )
         if self.n_frames <= self.feedback_start + self.window + 1:
             raise ValueError(f"a stage of {self.n_frames} frames is too short for the protocol")
 
@@ -91,6 +99,14 @@ class ProtocolParams:
     def trace_frames(self) -> int:
         """T = round(2/(Γ·Δt)): frames of the weight-learning trace."""
         return int(round(2.0 / (self.gamma * FRAME_SECONDS)))
+
+    def key_params(self) -> dict[str, Any]:
+        """The constants as a job key holds them: ``learned_stage`` only when it is not the
+        paper's, so that the keys of the paper's jobs stay what they were."""
+        out = asdict(self)
+        if out["learned_stage"] == "paper":
+            del out["learned_stage"]
+        return out
 
 
 def teacher_input(z_raw: np.ndarray, learner_decay: float) -> np.ndarray:
@@ -196,15 +212,49 @@ def run_pair(
     if delays is None:
         return PairRun(z_t, free, sync, sync_period, None, None, None)
     m = learner.n_limbs
-    wl = LIFFeedback(delays, np.zeros(m), decay, params, teacher=z_t)
+    omega = input_frequency(z_t) if params.learned_stage == "afo" else None
+    wl = LIFFeedback(delays, np.zeros(m), decay, params, teacher=z_t, omega=omega)
     learning = StageRun(
         run_episode(learner, body, n, feedback=wl, label=label, stage="weight learning", **kw), wl
     )
-    ss = LIFFeedback(delays, wl.w.copy(), decay, params, teacher_mean=float(np.mean(z_t)))
+    ss = LIFFeedback(
+        delays,
+        wl.w.copy(),
+        decay,
+        params,
+        teacher_mean=float(np.mean(z_t)),
+        **selfsync_memory(params, z_t, wl),
+    )
     selfsync = StageRun(
         run_episode(learner, body, n, feedback=ss, label=label, stage="self-sync", **kw), ss
     )
     return PairRun(z_t, free, sync, sync_period, delays, learning, selfsync)
+
+
+def input_period(z_t: np.ndarray) -> int:
+    """The period of what the learner hears (frames; 0: none), as it measures it: the
+    autocorrelation peak of z_T over its second half (``metrics.periodicity``)."""
+    return metrics.periodicity(z_t[None, :], start=len(z_t) // 2).period
+
+
+def input_frequency(z_t: np.ndarray) -> float:
+    """The ``afo`` oscillator's starting frequency (rad per frame): 2π over the input's
+    period, or over 1 s when it has none."""
+    period = input_period(z_t)
+    return 2.0 * np.pi / (period if period > 0 else round(1.0 / FRAME_SECONDS))
+
+
+def selfsync_memory(params: ProtocolParams, z_t: np.ndarray, learning: LIFFeedback) -> dict:
+    """What a learned-stage variant carries from the stages with the teacher into self-sync
+    (keyword arguments of :class:`LIFFeedback`): the ``rehearse`` variant's remembered z_T
+    (at the period the learner measures in z_T, ``metrics.periodicity`` over its second
+    half), the ``afo`` variant's oscillator frequency at the end of weight learning."""
+    if params.learned_stage == "rehearse":
+        n = params.n_frames
+        return {"target": variants.rehearsal_target(z_t, input_period(z_t), n)}
+    if params.learned_stage == "afo":
+        return {"omega": learning.omega}
+    return {}
 
 
 # --- the measures of one pair (METHOD §6) -------------------------------------------------

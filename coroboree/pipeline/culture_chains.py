@@ -139,7 +139,7 @@ def chain_settings(cfg: ExperimentConfig) -> dict[str, Any]:
 
     return {
         "length": cfg.chain.length,
-        "protocol": asdict(planning.protocol_for(cfg, cfg.chain.gamma)),
+        "protocol": planning.protocol_for(cfg, cfg.chain.gamma).key_params(),
         "d_window": cfg.protocol.d_window,
     }
 

@@ -202,7 +202,7 @@ def society_settings(
         "degree": sc.degree,
         "seed": sc.seed,
         "period_tolerance": sc.period_tolerance,
-        "protocol": asdict(planning.protocol_for(cfg, sc.gamma)),
+        "protocol": planning.protocol_for(cfg, sc.gamma).key_params(),
         "d_window": cfg.protocol.d_window,
     }
 

@@ -11,7 +11,6 @@ report's figures.
 
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 from typing import Any
 
@@ -58,7 +57,7 @@ def pair_spec(
     params: dict[str, Any] = {
         "teacher_id": teacher_id,
         "learner_id": learner_id,
-        "protocol": dataclasses.asdict(protocol),
+        "protocol": protocol.key_params(),
         "d_window": d_window,
         "stage_seed": stage_seed,
         "teacher_signal": teacher_signal or {"rule": "as-recorded"},

@@ -101,8 +101,11 @@ def split_bodies(cfg: ExperimentConfig) -> bool:
     return bool(cfg.teacher_bodies_from)
 
 
-def protocol_for(cfg: ExperimentConfig, gamma: float) -> ProtocolParams:
-    """The protocol constants of a config at one Γ."""
+def protocol_for(
+    cfg: ExperimentConfig, gamma: float, learned_stage: str | None = None
+) -> ProtocolParams:
+    """The protocol constants of a config at one Γ, with one of its learned-stage variants
+    (default: the first it lists)."""
     p = cfg.protocol
     try:
         return ProtocolParams(
@@ -112,6 +115,7 @@ def protocol_for(cfg: ExperimentConfig, gamma: float) -> ProtocolParams:
             drive=p.drive,
             stage_seeds=p.stage_seeds,
             period=p.period,
+            learned_stage=learned_stage or p.learned_stages[0],
         )
     except ValueError as exc:
         raise CoroError(str(exc)) from None
@@ -222,14 +226,16 @@ def pair_specs(
     gamma: float,
     learners: FreeRuns | None = None,
     keep: dict[str, float] | None = None,
+    learned_stage: str | None = None,
 ) -> list[PairJobSpec]:
     """Every teacher × learner pair of the robots that step (teacher ≠ learner), in order.
 
     learners: the learners' free runs when they differ from the teachers'; keep: the
-    thinning probability per teacher morphology (``teacher_keep``).
+    thinning probability per teacher morphology (``teacher_keep``); learned_stage: the
+    variant of the self-sync stage (default: the config's first).
     """
     learners = learners or teachers
-    protocol = protocol_for(cfg, gamma)
+    protocol = protocol_for(cfg, gamma, learned_stage)
     kept = kept_pair_robots(teachers, learners)
     return [
         pair_job(
@@ -324,16 +330,25 @@ def stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
         return out
     keep = teacher_keep(cfg, store, teachers)
     for gamma in cfg.protocol.gammas:
-        pairs = pair_specs(cfg, teachers, gamma, learners, keep)
-        out.append(Stage(f"pairs Γ={gamma:g}", tuple(p.spec for p in pairs)))
-        if pairs:
+        for variant in cfg.protocol.learned_stages:
+            pairs = pair_specs(cfg, teachers, gamma, learners, keep, variant)
+            at = sweep_label(cfg, gamma, variant)
+            out.append(Stage(f"pairs {at}", tuple(p.spec for p in pairs)))
+            if not pairs:
+                continue
             sweep = sweep_for(cfg, gamma, pairs)
-            out.append(Stage(f"pair-sweep Γ={gamma:g}", (sweep,)))
+            out.append(Stage(f"pair-sweep {at}", (sweep,)))
             rec = store.record(sweep.kind, sweep.key)
             note = "" if rec is not None else "known once the sweep is done"
             traces = () if rec is None else tuple(j.spec for j in telling_trace_jobs(store, rec))
-            out.append(Stage(f"pair-traces Γ={gamma:g}", traces, note))
-            out.append(
-                Stage(f"analysis Γ={gamma:g}", () if rec is None else (analysis_spec(rec),), note)
-            )
+            out.append(Stage(f"pair-traces {at}", traces, note))
+            out.append(Stage(f"analysis {at}", () if rec is None else (analysis_spec(rec),), note))
     return out
+
+
+def sweep_label(cfg: ExperimentConfig, gamma: float, learned_stage: str) -> str:
+    """'Γ=10', or 'Γ=10 floor' when the config compares learned-stage variants or runs one
+    that is not the paper's."""
+    if cfg.protocol.learned_stages == ("paper",):
+        return f"Γ={gamma:g}"
+    return f"Γ={gamma:g} {learned_stage}"

@@ -99,6 +99,17 @@ class StoredSweep:
         """The config that made a sweep of ours (from its done-record), or ''."""
         return str(self.rec.done.get("info", {}).get("config", ""))
 
+    @property
+    def learned_stage(self) -> str:
+        """The sweep's learned-stage variant ("paper" for the study's and the paper's rule)."""
+        return sweep_learned_stage(self.rec)
+
+
+def sweep_learned_stage(rec: JobRecord) -> str:
+    """A sweep's learned-stage variant, from its parameters ("paper" when they name none)."""
+    protocol = rec.params.get("protocol")
+    return str(protocol.get("learned_stage", "paper")) if isinstance(protocol, dict) else "paper"
+
 
 def sweep_gamma(rec: JobRecord, pairs: pd.DataFrame) -> float:
     """A sweep's Γ (1/s): the first in its table, else its job parameter (NaN if neither)."""
@@ -225,19 +236,22 @@ def run_pair_sweep(
     resume: bool = False,
     progress: Progress = SILENT,
 ) -> PairSweepRun:
-    """The planned pair jobs of one Γ, the sweep job gathering them (``info``: what its
-    done-record notes) and the trace jobs of its telling pairs."""
+    """The planned pair jobs of one Γ (and learned-stage variant), the sweep job gathering them
+    (``info``: what its done-record notes) and the trace jobs of its telling pairs."""
     from coroboree.pipeline import plan
 
+    variant = planned[0].spec.params["protocol"].get("learned_stage", "paper") if planned else ""
+    at = plan.sweep_label(cfg, gamma, variant)
+
     def sweep() -> Job:
-        return Job(plan.sweep_for(cfg, gamma, planned), compute_sweep, f"sweep Γ={gamma:g}", info)
+        return Job(plan.sweep_for(cfg, gamma, planned), compute_sweep, f"sweep {at}", info)
 
     jobs = [Job(p.spec, compute_pair, p.label) for p in planned]
     run = run_pairs_then_gather(
-        store, cfg.runner, jobs, sweep, f"pairs Γ={gamma:g}", "sweep", resume, progress
+        store, cfg.runner, jobs, sweep, f"pairs {at}", "sweep", resume, progress
     )
     traces = None
     if run.record is not None:
         jobs = telling_trace_jobs(store, run.record)
-        traces = run_jobs(store, jobs, cfg.runner, f"traces Γ={gamma:g}", progress=progress)
+        traces = run_jobs(store, jobs, cfg.runner, f"traces {at}", progress=progress)
     return PairSweepRun(gamma, run.report, run.record, traces)

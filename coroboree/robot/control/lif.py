@@ -15,6 +15,8 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from numba import njit
 
+from coroboree.robot.control import learned_stage as ls
+from coroboree.robot.control.learned_stage import AFO, FLOOR, afo_step
 from coroboree.robot.control.params import FRAME_SECONDS, NEURON_DT
 
 
@@ -31,6 +33,7 @@ class LIFSettings(Protocol):
     k: float
     eta: float
     homeostasis: str
+    learned_stage: str
 
     @property
     def trace_frames(self) -> int: ...
@@ -40,7 +43,11 @@ class LIFConstants(NamedTuple):
     """Scalars of one feedback stage: I_out = impulse·γ·dt added per spike, the LIF leak
     (1 − Γ·Δt), the weight rate a/m, γ·dt, the weight cap, the first feedback frame, the
     homeostasis window (frames), k, η, the teacher's mean input E, whether homeostasis
-    follows the published code, and whether the weights learn (stage 3) or not (stage 4)."""
+    follows the published code, whether the weights learn (stage 3; in self-sync only for
+    the ``rehearse`` variant), the learned-stage variant (``learned_stage.code``), the
+    threshold's floor (``floor`` variant; −inf otherwise), the oscillator's phase and
+    frequency gains α, β (``afo``), whether the filter hears the teacher (stage 3) and whether the threshold is
+    homeostatic (stage 4)."""
 
     out: float
     leak: float
@@ -54,6 +61,12 @@ class LIFConstants(NamedTuple):
     e_mean: float
     published: bool
     learning: bool
+    variant: int
+    floor: float
+    afo_alpha: float
+    afo_beta: float
+    hears_teacher: bool
+    homeostatic: bool
 
 
 class LIFArrays(NamedTuple):
@@ -65,7 +78,9 @@ class LIFArrays(NamedTuple):
     int64 thresholds; w (m,) weights (updated); kernel (T,) exp(−Γ·Δt·t2);
     zsub (2N) the feedback per substep; weights (N, m) recorded weights (NaN
     before learning); threshold (N,) recorded b (NaN before homeostasis);
-    state [V, b, z_L]; teacher (N,) z_T (zeros in stage 4).
+    state [V, b, z_L, φ, ω, last drive] (the last three: the ``afo`` variant's oscillator); teacher (N,) the
+    weights' target: z_T in stage 3, the remembered z_T of the ``rehearse`` variant in
+    stage 4, else zeros.
     """
 
     steps: np.ndarray
@@ -104,6 +119,10 @@ class LIFFeedback:
     (2N) the feedback at substep resolution, threshold (N; NaN before
     homeostasis). ``__call__`` is the readable reference of :func:`lif_frame`.
 
+    The learned-stage variants (``params.learned_stage``, :mod:`learned_stage`): in
+    self-sync, ``target`` (``rehearse``) is what the weights keep learning towards;
+    ``omega`` (``afo``) is the oscillator's frequency at the stage's start, rad per frame.
+
     The neuron, weight learning and homeostasis run for 100 < t < N−1
     (Appendix A; the authors' ``t < nframes − k2`` guarded their s(t+1) look-up,
     which this count treats as no event anyway). z_L itself is recorded, and
@@ -120,22 +139,42 @@ class LIFFeedback:
         params: LIFSettings,
         teacher: np.ndarray | None = None,
         teacher_mean: float | None = None,
+        target: np.ndarray | None = None,
+        omega: float | None = None,
     ) -> None:
         n = params.n_frames
         m = len(delays.lags)
         self.p = params
         self.m = m
-        self.learning = teacher is not None
-        if not self.learning and teacher_mean is None:
+        self.variant = ls.code(params.learned_stage)
+        self.hears_teacher = teacher is not None
+        if not self.hears_teacher and teacher_mean is None:
             raise ValueError("self-sync needs the teacher's mean input")
-        self.teacher = np.asarray(teacher if teacher is not None else np.zeros(n), dtype=np.float64)
-        self.teacher_mean = float(teacher_mean) if teacher_mean is not None else 0.0
+        if target is not None and (self.hears_teacher or self.variant != ls.REHEARSE):
+            raise ValueError("a remembered target belongs to the rehearse variant's self-sync")
+        if self.variant == ls.REHEARSE and not self.hears_teacher and target is None:
+            raise ValueError("the rehearse variant's self-sync needs the remembered target")
+        if self.variant == ls.AFO and omega is None:
+            raise ValueError("the afo variant needs the oscillator's starting frequency")
+        self.learning = self.hears_teacher or target is not None
+        series = teacher if teacher is not None else target
+        self.teacher = np.asarray(series if series is not None else np.zeros(n), dtype=np.float64)
+        if teacher_mean is None:  # stage 3: the mean of what the learner hears
+            teacher_mean = float(np.mean(self.teacher))
+        self.teacher_mean = float(teacher_mean)
         self.w = np.array(weights, dtype=np.float64)
-        self.state = np.array([0.0, 1.0, 0.0])  # V, b, z_L
+        # V, b, z_L, then the afo variant's phase φ, frequency ω and last drive
+        w0 = 0.0 if omega is None else float(omega)
+        self.state = np.array([0.0, 1.0, 0.0, 0.0, w0, 0.0])
         self.gamma_dt = learner_decay * NEURON_DT
         self.out = params.impulse * learner_decay * NEURON_DT  # I_out = 50·γ·dt
         self.leak = 1.0 - params.gamma * FRAME_SECONDS
         self.coef = params.rate / m
+        self.eta = params.eta * (ls.SLOW_FACTOR if self.variant == ls.SLOW else 1.0)
+        self.floor = ls.THRESHOLD_FLOOR if self.variant == ls.FLOOR else -math.inf
+        afo = self.variant == ls.AFO
+        self.afo_alpha = ls.AFO_PHASE_GAIN if afo else 0.0
+        self.afo_beta = ls.AFO_FREQUENCY_GAIN if afo else 0.0
         self.kernel = np.array(
             [math.exp(-params.gamma * FRAME_SECONDS * t2) for t2 in range(params.trace_frames)]
         )
@@ -151,6 +190,11 @@ class LIFFeedback:
     def b(self) -> float:
         """The LIF threshold now."""
         return float(self.state[1])
+
+    @property
+    def omega(self) -> float:
+        """The ``afo`` variant's oscillator frequency now, rad per frame (0 for the others)."""
+        return float(self.state[4])
 
     def arrays(self) -> LIFArrays:
         """The arrays :func:`lif_frame` works on (the same objects this callback uses)."""
@@ -181,10 +225,16 @@ class LIFFeedback:
             int(p.feedback_start),
             int(p.window),
             float(p.k),
-            float(p.eta),
+            float(self.eta),
             self.teacher_mean,
             p.homeostasis == "published",
             self.learning,
+            self.variant,
+            float(self.floor),
+            float(self.afo_alpha),
+            float(self.afo_beta),
+            self.hears_teacher,
+            not self.hears_teacher,
         )
 
     def __call__(self, t: int, events: np.ndarray) -> tuple[float, float]:
@@ -208,11 +258,15 @@ class LIFFeedback:
                 st[0] = 0.0
             else:
                 st[0] *= self.leak
+            if self.variant == ls.AFO:
+                drive = self.teacher[t] if self.hears_teacher else st[2]
+                if afo_step(st, drive, self.teacher_mean, self.afo_alpha, self.afo_beta):
+                    st[2] += self.out
         if t > p.feedback_start:  # z_L is recorded and decays through the last frame too
             for k in (0, 1):
                 self.zsub[2 * t + k] = st[2]
                 st[2] *= 1.0 - self.gamma_dt
-        if active and not self.learning and t > p.feedback_start + p.window:
+        if active and not self.hears_teacher and t > p.feedback_start + p.window:
             self._homeostasis(t)
         if self.learning:
             zt = self.teacher[t]
@@ -224,7 +278,8 @@ class LIFFeedback:
                             self.w[j] += e * self.coef * self.kernel[t2]
                     self.w[j] = min(self.w[j], p.w_max)
                 self.weights[t] = self.w
-            return zt, zt * (1.0 - self.gamma_dt)
+            if self.hears_teacher:
+                return zt, zt * (1.0 - self.gamma_dt)
         if t > p.feedback_start:
             return self.zsub[2 * t], self.zsub[2 * t + 1]
         return 0.0, 0.0
@@ -238,12 +293,14 @@ class LIFFeedback:
         e = self.teacher_mean
         st = self.state
         if mean_z > p.k * e:
-            st[1] += p.eta * (mean_z - p.k * e)
+            st[1] += self.eta * (mean_z - p.k * e)
         elif mean_z < e / p.k:
             if p.homeostasis == "published":
-                st[1] += p.eta * (mean_z - e / p.k)
+                st[1] += self.eta * (mean_z - e / p.k)
             else:
-                st[1] += p.eta * (mean_z - e) / p.k
+                st[1] += self.eta * (mean_z - e) / p.k
+        if self.variant == ls.FLOOR:
+            st[1] = max(st[1], self.floor)
         self.threshold[t] = st[1]
 
 
@@ -260,10 +317,13 @@ def idle_arrays(m: int) -> tuple[LIFArrays, LIFConstants]:
         np.zeros(2),
         np.zeros((1, m)),
         np.zeros(1),
-        np.zeros(3),
+        np.zeros(6),
         np.zeros(1),
     )
-    return arrays, LIFConstants(0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0, False, False)
+    constants = LIFConstants(
+        0.0, 0.0, 0.0, 0.0, 0.0, 0, 0, 0.0, 0.0, 0.0, False, False, 0, 0.0, 0.0, 0.0, False, False
+    )
+    return arrays, constants
 
 
 @njit(cache=True)
@@ -290,11 +350,15 @@ def lif_frame(t, n, events, a, c, u):
             st[0] = 0.0
         else:
             st[0] *= c.leak
+        if c.variant == AFO:
+            drive = a.teacher[t] if c.hears_teacher else st[2]
+            if afo_step(st, drive, c.e_mean, c.afo_alpha, c.afo_beta):
+                st[2] += c.out
     if t > c.start:
         for kk in range(2):
             a.zsub[2 * t + kk] = st[2]
             st[2] *= 1.0 - c.gamma_dt
-    if active and not c.learning and t > c.start + c.window:
+    if active and c.homeostatic and t > c.start + c.window:
         total = 0.0
         for q in range(t - c.window + 1, t + 1):
             total += a.zsub[2 * q]
@@ -306,6 +370,8 @@ def lif_frame(t, n, events, a, c, u):
                 st[1] += c.eta * (mean_z - c.e_mean / c.k)
             else:
                 st[1] += c.eta * (mean_z - c.e_mean) / c.k
+        if c.variant == FLOOR:
+            st[1] = max(st[1], c.floor)
         a.threshold[t] = st[1]
     if c.learning:
         zt = a.teacher[t]
@@ -318,6 +384,8 @@ def lif_frame(t, n, events, a, c, u):
                 a.w[j] = min(a.w[j], c.w_max)
             for j in range(m):
                 a.weights[t, j] = a.w[j]
+    if c.hears_teacher:
+        zt = a.teacher[t]
         u[0] = zt
         u[1] = zt * (1.0 - c.gamma_dt)
     elif t > c.start:
