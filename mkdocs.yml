@@ -43,6 +43,7 @@ nav:
       - Faster physics: physics.md
       - Why learners entrain less at 15 ms: timestep.md
       - "Culture: chains and societies": culture.md
+      - "Keeping what was learned: learned-stage variants": keeping.md
       - Learning from sound: sound.md
   - Scale:
       - Benchmarks and the paper's scale: benchmarks.md

@@ -23,6 +23,8 @@ from pathlib import Path
 from typing import Any
 
 from coroboree.report.culture import culture_section
+from coroboree.report.culture_chains import chain_sets
+from coroboree.report.keeping import keeping_section
 from coroboree.report.render import QUIET, Notes, Renderer
 from coroboree.report.replication_section import replication_section
 from coroboree.report.sound import sound_section
@@ -74,7 +76,7 @@ def render_report(
     render.say(f"{len(sweeps)} pair sweep(s) gathered; the statistics tables")
     toc: list[tuple[str, str]] = [("statistics", "Statistics: the paper, the study's data, ours")]
     body = [statistics_section(sweeps)]
-    if any(s.study_robots and not s.legacy for s in sweeps):
+    if any(s.study_robots and not s.legacy and s.learned_stage == "paper" for s in sweeps):
         toc.append(("replication", "Replication: our sweeps over the study's robots"))
         render.section("replication: our sweeps against the study's")
         body.append(replication_section(sweeps, render))
@@ -90,6 +92,11 @@ def render_report(
     if culture_html:
         toc.append(("culture", "Beyond the paper: chains and societies"))
         body.append(culture_html)
+    render.section("beyond the paper: keeping what was learned")
+    keeping_html = keeping_section(sweeps, chain_sets(store, []), render)
+    if keeping_html:
+        toc.append(("keeping", "Beyond the paper: keeping what was learned"))
+        body.append(keeping_html)
     load_notes += inputs.sound_notes
     render.section("beyond the paper: learning from sound")
     sound_html = sound_section(

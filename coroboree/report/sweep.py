@@ -38,11 +38,22 @@ class Sweep:
         return str(self.rec.done.get("info", {}).get("config", ""))
 
     @property
+    def learned_stage(self) -> str:
+        """The sweep's learned-stage variant ("paper": the study's rule, and the study's data)."""
+        protocol = self.rec.params.get("protocol")
+        if not isinstance(protocol, dict):
+            return "paper"
+        return str(protocol.get("learned_stage", "paper"))
+
+    @property
     def series(self) -> str:
-        """What the sweep is, across Γ: the study's data, or ours by config."""
+        """What the sweep is, across Γ: the study's data, or ours by config (and by
+        learned-stage variant where it is not the paper's)."""
         if self.legacy:
             return KIND_LABELS[self.rec.kind]
-        return f"ours: {self.config}" if self.config else KIND_LABELS.get(self.rec.kind, "ours")
+        ours = f"ours: {self.config}" if self.config else KIND_LABELS.get(self.rec.kind, "ours")
+        variant = self.learned_stage
+        return ours if variant == "paper" else f"{ours}, learned stage {variant}"
 
     @property
     def label(self) -> str:

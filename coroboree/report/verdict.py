@@ -23,10 +23,15 @@ from coroboree.study.paper import PAPER_GAMMA, PAPER_PRINTED
 
 def verdict_sweeps(sweeps: list[Sweep]) -> tuple[Sweep | None, list[Sweep]]:
     """The study's published sweep at Γ = 10 (the first) and our sweeps over its robots at the
-    same Γ: the sweeps the replication section compares."""
+    same Γ with the paper's learned stage: the sweeps the replication section compares."""
     study = [s for s in sweeps if s.legacy and np.isclose(s.gamma, PAPER_GAMMA)]
     ours = [
-        s for s in sweeps if not s.legacy and s.study_robots and np.isclose(s.gamma, PAPER_GAMMA)
+        s
+        for s in sweeps
+        if not s.legacy
+        and s.study_robots
+        and s.learned_stage == "paper"
+        and np.isclose(s.gamma, PAPER_GAMMA)
     ]
     return (study[0] if study else None), ours
 
