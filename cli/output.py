@@ -70,11 +70,12 @@ def pairs_outcome(result: Any, sweep_lines: bool = True) -> bool:
     sweep and per trace batch. True if any job failed."""
     free_tables(result.free)
     bad = report_failures(result.free.report, "free run")
+    variants = {getattr(s, "learned_stage", "paper") for s in result.sweeps}
     for s in result.sweeps:
         rep = s.report
         bad |= report_failures(rep, "pair")
         variant = getattr(s, "learned_stage", "paper")
-        at = f"Γ={s.gamma:g}" + ("" if variant == "paper" else f" {variant}")
+        at = f"Γ={s.gamma:g}" + ("" if variants == {"paper"} else f" {variant}")
         if sweep_lines:
             state = f"sweep {s.sweep_key[:12]}" if s.sweep_key else "sweep incomplete"
             echo(

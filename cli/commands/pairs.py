@@ -53,7 +53,7 @@ def pairs(
         str | None,
         typer.Option(
             "--learned-stage",
-            help="Learned-stage variants, comma-separated: paper, floor, slow, rehearse, afo (default: the config's); one sweep per variant and Γ.",
+            help="Learned-stage variants, comma-separated: paper, floor, slow, rehearse, afo, replay (default: the config's); one sweep per variant and Γ.",
             metavar="V,...",
         ),
     ] = None,

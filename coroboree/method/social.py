@@ -246,10 +246,10 @@ def input_frequency(z_t: np.ndarray) -> float:
 
 def selfsync_memory(params: ProtocolParams, z_t: np.ndarray, learning: LIFFeedback) -> dict:
     """What a learned-stage variant carries from the stages with the teacher into self-sync
-    (keyword arguments of :class:`LIFFeedback`): the ``rehearse`` variant's remembered z_T
+    (keyword arguments of :class:`LIFFeedback`): the remembered z_T of ``rehearse`` and ``replay``
     (at the period the learner measures in z_T, ``metrics.periodicity`` over its second
     half), the ``afo`` variant's oscillator frequency at the end of weight learning."""
-    if params.learned_stage == "rehearse":
+    if params.learned_stage in variants.REMEMBERS:
         n = params.n_frames
         return {"target": variants.rehearsal_target(z_t, input_period(z_t), n)}
     if params.learned_stage == "afo":

@@ -32,6 +32,8 @@ VARIANT_LINES = {
     "slow": "homeostasis ten times slower (η/10)",
     "rehearse": "weights keep learning in self-sync against a remembered period of z_T",
     "afo": "an adaptive-frequency oscillator in the LIF path, frequency learned from z_T",
+    "replay": "a reference, not a learning rule: the filter hears the remembered period of "
+    "z_T, open loop",
 }
 VARIANT_COLORS = {
     "paper": "#444444",
@@ -39,6 +41,7 @@ VARIANT_COLORS = {
     "slow": "#9467bd",
     "rehearse": "#ff7f0e",
     "afo": "#2ca02c",
+    "replay": "#8c564b",
 }
 
 
@@ -146,12 +149,13 @@ def plot_variants(groups: list[list[Sweep]], found: dict[str, kp.Keeping], path:
     """Per variant against Γ: (A) the share of paired pairs with learned ≥ sync stability,
     (B) learned success of the pairs that ran, (C) the paired mean learned − sync; 95 %
     robot-level intervals as bars; the goals dashed."""
-    fig, axes = figure(1, 3, figsize=(12.5, 3.8))
+    fig, axes = figure(1, 3, figsize=(13.5, 3.8))
     series: dict[str, list[tuple[float, Any, Any]]] = {}
     for group in groups:
         for s in group:
             series.setdefault(s.learned_stage, []).append((s.gamma, s, found[s.rec.key]))
-    offsets = {v: (i - 2) * 0.25 for i, v in enumerate(LEARNED_STAGES)}
+    middle = (len(LEARNED_STAGES) - 1) / 2
+    offsets = {v: (i - middle) * 0.2 for i, v in enumerate(LEARNED_STAGES)}
     for variant, points in series.items():
         points.sort(key=lambda p: p[0])
         color = VARIANT_COLORS.get(variant, "#000000")
@@ -192,7 +196,7 @@ def plot_variants(groups: list[list[Sweep]], found: dict[str, kp.Keeping], path:
     for ax, letter in zip(axes, "ABC", strict=True):
         ax.set_xlabel("Γ (s⁻¹)")
         panel_label(ax, letter)
-    axes[0].legend(loc="best")
+    axes[2].legend(loc="center left", bbox_to_anchor=(1.02, 0.5), title="learned stage")
     save(fig, path)
 
 

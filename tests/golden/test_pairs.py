@@ -143,3 +143,38 @@ def test_bad_gamma_is_the_same_usage_error_in_pairs_and_learn(config, tmp_path):
             r = coro(*args, "--gamma", value, "--store", str(tmp_path / "s"))
             assert_usage_error(r, f"'--gamma': expected a number > 0, got '{value}'")
     assert not (tmp_path / "s").exists()
+
+
+def test_variants_sweep_the_same_pairs_and_share_the_papers_jobs(swept, config):
+    """`--learned-stage paper,afo,rehearse` over a done paper sweep: the paper's six pairs are
+    found done (their keys are the paper's), each variant gets a sweep of its own over the
+    same pairs with the same synchronised stage, and a different learned stage."""
+    r = coro(
+        "pairs",
+        str(config),
+        "--robots",
+        ROBOTS,
+        "--store",
+        str(swept),
+        "--learned-stage",
+        "paper,afo,rehearse",
+    )
+    assert r.returncode == 0, r.stderr
+    assert "Γ=10 paper: 6 pairs, 6 already done, 0 run" in r.stdout
+    assert "Γ=10 afo: 6 pairs, 0 already done, 6 run" in r.stdout
+    st = Store(swept)
+    tables = {}
+    for rec in st.iter_records("pair-sweep"):
+        variant = rec.params["protocol"].get("learned_stage", "paper")
+        df = st.read_table(rec, "pairs").to_pandas().sort_values(["teacher", "learner"])
+        tables[variant] = df.reset_index(drop=True)
+    assert set(tables) == {"paper", "afo", "rehearse"}
+    for variant in ("afo", "rehearse"):
+        assert tables[variant]["sync_stability"].equals(tables["paper"]["sync_stability"])
+        assert tables[variant]["d_sync_free"].equals(tables["paper"]["d_sync_free"])
+        ran = tables["paper"]["status"] == "learned"
+        assert (
+            not tables[variant]
+            .loc[ran, "learn_stability"]
+            .equals(tables["paper"].loc[ran, "learn_stability"])
+        )

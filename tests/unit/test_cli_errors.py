@@ -47,6 +47,10 @@ def store(tmp_path, robots) -> Path:
         ("[protocol]\nseconds = 'a minute'\n", "protocol.seconds: expected a number"),
         ("[protocol]\nseconds = 1.0\n", "protocol.seconds: must be at least 10 s"),
         ("[runner]\nbackend = 'spark'\n", "runner.backend: unknown backend"),
+        (
+            "[protocol]\nlearned_stages = ['paper', 'forever']\n",
+            "protocol.learned_stages: expected each of",
+        ),
     ],
 )
 def test_bad_config(tmp_path, store, robots, text, needle):
@@ -74,6 +78,22 @@ def test_unknown_backend_option(tmp_path, store, robots):
         "spark",
     )
     assert_one_line_error(r, "unknown backend 'spark'")
+    assert snapshot(store) == before
+
+
+def test_unknown_learned_stage_option(tmp_path, store, robots):
+    before = snapshot(store)
+    r = coro(
+        "pairs",
+        str(tmp_path / "ok.toml"),
+        "--robots",
+        f"{robots[0]},{robots[1]}",
+        "--store",
+        str(store),
+        "--learned-stage",
+        "paper,forever",
+    )
+    assert_one_line_error(r, "protocol.learned_stages: expected each of")
     assert snapshot(store) == before
 
 

@@ -35,7 +35,7 @@ def _teacher(period: int = 40) -> np.ndarray:
 def _selfsync(variant: str, e_mean: float = 8.0, weights=(1.2, 0.9)) -> LIFFeedback:
     params = ProtocolParams(n_frames=N, learned_stage=variant)
     extra = {}
-    if variant == "rehearse":
+    if variant in ls.REMEMBERS:
         extra["target"] = ls.rehearsal_target(_teacher(), 40, N)
     if variant == "afo":
         extra["omega"] = 2 * math.pi / 40
@@ -133,6 +133,15 @@ def test_rehearsal_keeps_the_weights_learning_in_self_sync():
     assert not np.allclose(u[200:, 0], rehearse.teacher[200:])
 
 
+def test_replay_feeds_the_filter_the_memory_open_loop():
+    fb = _selfsync("replay")
+    u = _run(fb, _events(), False)
+    memory = ls.rehearsal_target(_teacher(), 40, N)
+    assert np.array_equal(u[:, 0], memory) and np.array_equal(u[:, 1], memory * (1 - fb.gamma_dt))
+    assert np.isnan(fb.threshold).all() and np.array_equal(fb.w, [1.2, 0.9])  # nothing adapts
+    assert fb.zsub.any()  # the neuron still runs: its z_L is the pair's feedback
+
+
 def test_the_oscillator_learns_the_teachers_frequency_and_keeps_it():
     """Weight learning: an input with period 40 frames pulls the oscillator from 50 frames to
     40; self-sync with no onsets in its own feedback keeps that frequency exactly."""
@@ -151,6 +160,14 @@ def test_the_oscillator_learns_the_teachers_frequency_and_keeps_it():
 def test_variants_are_checked():
     with pytest.raises(ValueError, match="learned_stage must be one of"):
         ProtocolParams(learned_stage="forever")
+    with pytest.raises(ValueError, match="needs its memory"):
+        LIFFeedback(
+            DELAYS,
+            np.ones(2),
+            DECAY,
+            ProtocolParams(n_frames=N, learned_stage="replay"),
+            teacher_mean=1.0,
+        )
     with pytest.raises(ValueError, match="remembered target"):
         LIFFeedback(
             DELAYS,

@@ -17,7 +17,10 @@ self-sync. The equations are in ``docs/keeping.md``.
   ``afo_step`` corrects its phase and frequency at each onset of its input (z_T in weight
   learning, z_L in self-sync) and adds the neuron's impulse to z_L once per cycle; its
   frequency starts at the period the learner measures in z_T and is kept from weight
-  learning to self-sync, like the weights.
+  learning to self-sync, like the weights;
+- ``replay``: a reference, not a learning rule: in self-sync the filter hears the remembered
+  period of z_T (``rehearse``'s memory) instead of z_L, open loop. It says how stable and how
+  close to the teacher a learned gait could be if the learner could replay what it heard.
 """
 
 from __future__ import annotations
@@ -27,8 +30,10 @@ import math
 import numpy as np
 from numba import njit
 
-LEARNED_STAGES = ("paper", "floor", "slow", "rehearse", "afo")
-PAPER, FLOOR, SLOW, REHEARSE, AFO = range(len(LEARNED_STAGES))
+LEARNED_STAGES = ("paper", "floor", "slow", "rehearse", "afo", "replay")
+PAPER, FLOOR, SLOW, REHEARSE, AFO, REPLAY = range(len(LEARNED_STAGES))
+#: The variants that keep the remembered period of z_T (``rehearsal_target``) for self-sync.
+REMEMBERS = ("rehearse", "replay")
 
 THRESHOLD_FLOOR = 0.5
 SLOW_FACTOR = 0.1

@@ -147,16 +147,19 @@ class LIFFeedback:
         self.p = params
         self.m = m
         self.variant = ls.code(params.learned_stage)
-        self.hears_teacher = teacher is not None
-        if not self.hears_teacher and teacher_mean is None:
+        if teacher is None and teacher_mean is None:
             raise ValueError("self-sync needs the teacher's mean input")
-        if target is not None and (self.hears_teacher or self.variant != ls.REHEARSE):
-            raise ValueError("a remembered target belongs to the rehearse variant's self-sync")
-        if self.variant == ls.REHEARSE and not self.hears_teacher and target is None:
-            raise ValueError("the rehearse variant's self-sync needs the remembered target")
+        remembers = self.variant in (ls.REHEARSE, ls.REPLAY)
+        if target is not None and (teacher is not None or not remembers):
+            raise ValueError("a remembered target belongs to the self-sync of rehearse or replay")
+        if remembers and teacher is None and target is None:
+            raise ValueError(f"the {params.learned_stage} variant's self-sync needs its memory")
         if self.variant == ls.AFO and omega is None:
             raise ValueError("the afo variant needs the oscillator's starting frequency")
-        self.learning = self.hears_teacher or target is not None
+        replay = self.variant == ls.REPLAY and target is not None
+        # the filter hears the teacher in weight learning, and replay's memory in its self-sync
+        self.hears_teacher = teacher is not None or replay
+        self.learning = teacher is not None or (target is not None and not replay)
         series = teacher if teacher is not None else target
         self.teacher = np.asarray(series if series is not None else np.zeros(n), dtype=np.float64)
         if teacher_mean is None:  # stage 3: the mean of what the learner hears
@@ -278,8 +281,9 @@ class LIFFeedback:
                             self.w[j] += e * self.coef * self.kernel[t2]
                     self.w[j] = min(self.w[j], p.w_max)
                 self.weights[t] = self.w
-            if self.hears_teacher:
-                return zt, zt * (1.0 - self.gamma_dt)
+        if self.hears_teacher:
+            zt = self.teacher[t]
+            return zt, zt * (1.0 - self.gamma_dt)
         if t > p.feedback_start:
             return self.zsub[2 * t], self.zsub[2 * t + 1]
         return 0.0, 0.0
