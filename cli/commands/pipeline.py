@@ -115,10 +115,11 @@ def store_summary(root: Any, rows: list[dict[str, Any]]) -> None:
 def pipeline_status(name: str, root: Any, rows: list[dict[str, Any]]) -> None:
     """``coro status CONFIG``: per stage its jobs, done, missing, failed and corrupt."""
     echo(f"{name} in store {store_label(root)}")
-    echo(f"{'stage':18s} {'jobs':>5s} {'done':>5s} {'missing':>8s} {'failed':>7s} {'corrupt':>8s}")
+    w = max([18, *(len(row["stage"]) for row in rows)])
+    echo(f"{'stage':{w}s} {'jobs':>5s} {'done':>5s} {'missing':>8s} {'failed':>7s} {'corrupt':>8s}")
     for row in rows:
         echo(
-            f"{row['stage']:18s} {row['jobs']:5d} {row['done']:5d} {row['missing']:8d} {row['failed']:7d} "
+            f"{row['stage']:{w}s} {row['jobs']:5d} {row['done']:5d} {row['missing']:8d} {row['failed']:7d} "
             f"{row['corrupt']:8d}  {row['note']}"
         )
 

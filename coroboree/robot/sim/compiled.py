@@ -12,7 +12,7 @@ give identical trajectories.
 
 numba's on-disk cache (``cache=True``) checks only the stamp of the file that
 defines a function, not of the kernels it calls: after a change to one of
-those kernels, edit this file too (as the last-frame fix of ``lif_frame``
+those kernels, edit this file too (as the last-frame fix of ``lif_frame``, its learned-stage variants
 and the view-free ``fast.frame`` did), or a checkout with an old ``__pycache__`` keeps running the old kernel
 here, which the equality tests of ``test_bodies.py`` then report.
 """
