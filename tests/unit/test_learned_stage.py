@@ -157,34 +157,23 @@ def test_the_oscillator_learns_the_teachers_frequency_and_keeps_it():
     assert st[4] == fb.omega and cycles == pytest.approx(400 * fb.omega / (2 * math.pi), abs=1)
 
 
-def test_variants_are_checked():
+def test_an_unknown_variant_is_refused():
     with pytest.raises(ValueError, match="learned_stage must be one of"):
         ProtocolParams(learned_stage="forever")
-    with pytest.raises(ValueError, match="needs its memory"):
-        LIFFeedback(
-            DELAYS,
-            np.ones(2),
-            DECAY,
-            ProtocolParams(n_frames=N, learned_stage="replay"),
-            teacher_mean=1.0,
-        )
-    with pytest.raises(ValueError, match="remembered target"):
-        LIFFeedback(
-            DELAYS,
-            np.ones(2),
-            DECAY,
-            ProtocolParams(n_frames=N),
-            teacher_mean=1.0,
-            target=np.ones(N),
-        )
-    with pytest.raises(ValueError, match="starting frequency"):
-        LIFFeedback(
-            DELAYS,
-            np.ones(2),
-            DECAY,
-            ProtocolParams(n_frames=N, learned_stage="afo"),
-            teacher_mean=1.0,
-        )
+
+
+@pytest.mark.parametrize(
+    "variant,extra,message",
+    [
+        ("replay", {}, "needs its memory"),
+        ("paper", {"target": np.ones(N)}, "remembered target"),
+        ("afo", {}, "starting frequency"),
+    ],
+)
+def test_a_variant_gets_what_it_carries_into_self_sync(variant, extra, message):
+    params = ProtocolParams(n_frames=N, learned_stage=variant)
+    with pytest.raises(ValueError, match=message):
+        LIFFeedback(DELAYS, np.ones(2), DECAY, params, teacher_mean=1.0, **extra)
 
 
 def test_only_a_variant_other_than_the_papers_enters_the_key():
