@@ -105,6 +105,8 @@ def stats_table(results: list[Any]) -> None:
     for r in results:
         s = r.stats
         made = f", config {r.config}" if r.config else ""
+        if r.learned_stage != "paper":
+            made += f", learned stage {r.learned_stage}"
         echo(f"\n{r.kind}  Γ = {s['gamma']:g} s⁻¹  (job {r.key[:12]}{made}; robots: {r.robots})")
         paper_col = "paper prints" if r.study_robots else "(paper: other robots)"
         echo(f"  {'measure':58s} {'value':>18s}   {paper_col}")

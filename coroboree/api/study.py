@@ -34,8 +34,8 @@ def pair_sweeps(store: Store) -> list[tuple[JobRecord, pd.DataFrame]]:
 
 @dataclass(frozen=True)
 class SweepStats:
-    """The statistics of one sweep, the job they came from, the config that made it (ours)
-    and which robots it used (in words; ``study_robots``: over the study's own); and its
+    """The statistics of one sweep, the job they came from, the config that made it (ours),
+    its learned-stage variant and which robots it used (in words; ``study_robots``: over the study's own); and its
     inference (``method.inference``: the finding decomposed, the crossed bootstrap's intervals,
     the crossed random-effects model; ``{"reason": ...}`` where it could not be had)."""
 
@@ -46,11 +46,12 @@ class SweepStats:
     robots: str = ""
     study_robots: bool = False
     inference: dict[str, Any] | None = None
+    learned_stage: str = "paper"
 
     def to_dict(self) -> dict[str, Any]:
-        """What ``coro analyze --json`` prints per sweep: its statistics, then its inference
-        under ``inference``."""
-        return {**self.stats, "inference": self.inference}
+        """What ``coro analyze --json`` prints per sweep: its statistics, its learned-stage
+        variant, then its inference under ``inference``."""
+        return {**self.stats, "learned_stage": self.learned_stage, "inference": self.inference}
 
 
 def analyze(
@@ -83,9 +84,12 @@ def analyze(
                 sw.robots,
                 sw.study_robots,
                 found_inference,
+                sw.learned_stage,
             )
         )
-    return sorted(results, key=lambda r: (r.kind, r.config, r.stats["gamma"], r.key))
+    return sorted(
+        results, key=lambda r: (r.kind, r.config, r.learned_stage, r.stats["gamma"], r.key)
+    )
 
 
 @dataclass(frozen=True)
