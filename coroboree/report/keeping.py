@@ -193,7 +193,9 @@ def plot_variants(groups: list[list[Sweep]], found: dict[str, kp.Keeping], path:
     axes[1].set_ylabel("learned success, of pairs that ran")
     axes[2].axhline(0.0, ls=":", color="0.5", lw=0.8)
     axes[2].set_ylabel("paired learned − sync stability, mean")
+    gammas = sorted({g[0].gamma for g in groups})
     for ax, letter in zip(axes, "ABC", strict=True):
+        ax.set_xticks(gammas)
         ax.set_xlabel("Γ (s⁻¹)")
         panel_label(ax, letter)
     axes[2].legend(loc="center left", bbox_to_anchor=(1.02, 0.5), title="learned stage")
