@@ -42,7 +42,9 @@ def test_analyze_reproduces_the_study_numbers(imported):
         "within_teacher_std_sync",
         "within_learner_std_learned",
         "within_teacher_std_learned",
+        "learned_stage",
     ]
+    assert s["learned_stage"] == "paper"
     assert (s["gamma"], s["n_robots"], s["n_pairs"], s["feedback_ran"]) == (10.0, 31, 930, 658)
     assert (s["sync_success_count"], s["learn_success_count"]) == (432, 156)
     assert s["sync_success"] == pytest.approx(432 / 930)
