@@ -230,7 +230,9 @@ def _dask_client(runner: RunnerConfig, workers: int) -> Iterator[Any]:
         return
     import dask
 
-    with dask.config.set({"distributed.worker.profile.enabled": False}):  # see slurm.WORKER_ENV
+    from coroboree.pipeline.dask_settings import QUIET_DASK
+
+    with dask.config.set(QUIET_DASK):
         cluster = LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
@@ -262,8 +264,8 @@ def run_jobs(
     skipped: list[tuple[str, str, str]] = []
     corrupt: list[str] = []
     done = 0
-    for job in unique.values():
-        status = store.status(job.spec)
+    statuses = store.statuses(job.spec for job in unique.values())
+    for job, status in zip(unique.values(), statuses, strict=True):
         if status == "done":
             done += 1
         elif status == "corrupt":

@@ -25,15 +25,16 @@ from typing import Any
 
 from coroboree.config import RunnerConfig, SlurmConfig
 from coroboree.errors import CoroError
+from coroboree.pipeline.dask_settings import QUIET_DASK, quiet_env
 
 #: Set in every worker job unless ``worker_env`` says otherwise: the parallelism is across
-#: jobs, so BLAS stays on one thread per worker (as on loky workers); the Dask worker's
-#: statistical profiler (a thread sampling every 10 ms) is off, as on a LocalCluster.
+#: jobs, so BLAS stays on one thread per worker (as on loky workers); the Dask workers'
+#: profiler and diagnostic timers are as on a LocalCluster (``dask_settings``).
 WORKER_ENV = {
     "OMP_NUM_THREADS": "1",
     "OPENBLAS_NUM_THREADS": "1",
     "MKL_NUM_THREADS": "1",
-    "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False",
+    **quiet_env(),
 }
 JOB_NAME = "coro-worker"
 
@@ -103,6 +104,7 @@ def check_submission(job_script: str) -> None:
 def slurm_client(runner: RunnerConfig, workers: int) -> Iterator[Any]:
     """A Dask client whose workers are Slurm jobs, for the length of the ``with`` block."""
     try:
+        import dask
         from dask.distributed import Client
         from dask_jobqueue import SLURMCluster
     except ImportError:
@@ -110,7 +112,8 @@ def slurm_client(runner: RunnerConfig, workers: int) -> Iterator[Any]:
             "the slurm backend needs dask-jobqueue (pip install 'coroboree[slurm]')"
         ) from None
     slurm = runner.slurm
-    cluster = SLURMCluster(**cluster_options(slurm))
+    with dask.config.set(QUIET_DASK):  # the scheduler's timers, in this process
+        cluster = SLURMCluster(**cluster_options(slurm))
     with cluster:
         check_submission(cluster.job_script())
         low, high = job_bounds(slurm, workers)

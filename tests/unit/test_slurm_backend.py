@@ -84,6 +84,20 @@ def test_the_worker_environment_is_single_threaded_unless_set_and_quoted():
     assert "export OMP_NUM_THREADS=4" in prologue(SlurmConfig(worker_env={"OMP_NUM_THREADS": "4"}))
 
 
+def test_worker_jobs_get_the_local_clusters_quiet_dask_settings():
+    """The environment a worker job exports, read the way a new Dask process reads it, sets
+    every key of ``QUIET_DASK`` to its value (a misspelt variable would be ignored by Dask)."""
+    import dask
+
+    from coroboree.pipeline.dask_settings import QUIET_DASK
+
+    exported = dict(line.removeprefix("export ").split("=", 1) for line in prologue(SlurmConfig()))
+    read = dask.config.collect_env({k: v for k, v in exported.items() if k.startswith("DASK_")})
+    assert len(QUIET_DASK) == 4
+    for key, value in QUIET_DASK.items():
+        assert dask.config.get(key, config=read) == value, key
+
+
 def test_empty_settings_are_left_to_dask_jobqueue():
     options = cluster_options(SlurmConfig())
     assert "queue" not in options and "account" not in options
