@@ -10,14 +10,17 @@ sweep's analysis job (``run_analyses``, as the first ``coro report`` or ``coro a
 it). It then times, each call on a fresh ``Store`` as a new ``coro`` process would see it:
 
 - ``summary``: ``Store.summary()`` (``coro status``);
-- ``status``: ``Store.status`` of every job's spec (``coro status CONFIG``);
+- ``status``: ``Store.statuses`` of every job's spec (``coro status CONFIG``);
 - ``sql``: ``api.sql_query`` (``coro sql``) counting and averaging the ``pair_rows`` view;
 - ``gc``: ``api.collect_garbage`` without configs, nothing deleted (``coro gc``, a dry run);
 - ``report``: ``api.report.report_inputs`` (what ``coro report`` gathers before it draws).
 
 Modes: verify (``summary`` and ``status`` only): every table re-hashed, the state record
 ignored (``--verify``), first and second call; state record, cold: the ``state/`` folder removed
-first; state record, warm: with a complete record (the call after a ``coro status``). "cold"
+first; state record, folding (``summary`` and ``status`` only): the call after the cold one,
+which reads the record the cold call appended line by line and folds it into its snapshot
+(``coroboree.store.state``); state record, warm: with a complete, folded record (the call after
+a ``coro status``). "cold"
 means no state record, not a cold OS file cache: the files were just written. A store written
 by ``write_job`` has its record from the start; a cold one is, say, a copied store. Imports
 (DuckDB's included) are done before the first timing: a new process pays them once on top.
@@ -181,7 +184,7 @@ def calls(root: Path, built: Built) -> list[Call]:
     def status(verify: bool) -> float:
         st = Store(root)
         out: list[str] = []
-        seconds = timed(lambda: out.extend(st.status(s, verify) for s in specs))
+        seconds = timed(lambda: out.extend(st.statuses(specs, verify)))
         assert out == ["done"] * len(specs), set(out)
         return seconds
 
@@ -229,8 +232,10 @@ def measure(root: Path, built: Built) -> list[tuple[str, str, float]]:
             out.append((call.name, "verify, 2nd call", call.run(True)))
         forget()
         out.append((call.name, "state record, cold", call.run(False)))
-        if not call.fills:
-            Store(root).summary()  # what any coro status leaves: a complete record
+        if call.fills:  # the first reader of a long log folds it into the snapshot
+            out.append((call.name, "state record, folding", call.run(False)))
+        else:
+            Store(root).summary()  # what any coro status leaves: a complete, folded record
         out.append((call.name, "state record, warm", call.run(False)))
     return out
 
@@ -255,10 +260,10 @@ def main(argv: list[str] | None = None) -> int:
             f"{len(built.sweeps)} sweeps, {len(built.analyses)} analyses; written in "
             + ", ".join(f"{k} {v:.1f} s" for k, v in built.write_s.items())
         )
-        print(f"{'call':8s} {'mode':20s} {'seconds':>8s} {'µs/job':>8s}")
+        print(f"{'call':8s} {'mode':22s} {'seconds':>8s} {'µs/job':>8s}")
         rows = []
         for what, how, seconds in measure(root, built):
-            print(f"{what:8s} {how:20s} {seconds:8.3f} {1e6 * seconds / n_jobs:8.0f}")
+            print(f"{what:8s} {how:22s} {seconds:8.3f} {1e6 * seconds / n_jobs:8.0f}")
             rows.append({"call": what, "mode": how, "seconds": seconds})
         if args.json is not None:
             result = {

@@ -23,7 +23,7 @@ def pipeline_status(
     """
     rows = []
     for stage in plan.stages(cfg, store):
-        states = [store.status(s, verify) for s in stage.specs]
+        states = store.statuses(stage.specs, verify)
         rows.append(
             {
                 "stage": stage.name,
@@ -55,7 +55,7 @@ def pipeline_dag(cfg: ExperimentConfig, store: Store) -> list[dict[str, Any]]:
                 "jobs": len(st.specs),
                 "kinds": sorted({s.kind for s in st.specs}),
                 "inputs": inputs,
-                "done": sum(store.status(s) == "done" for s in st.specs),
+                "done": store.statuses(st.specs).count("done"),
                 "note": st.note,
             }
         )

@@ -1,15 +1,28 @@
 """The state record: what was verified, by os.stat, so that status need not re-hash every table.
 
-As dvc keeps one: each line of ``state/<kind>.jsonl`` says job ``key`` was verified when its
-done.json, key.json and tables had these (size, mtime_ns, ctime_ns, inode), and the tables had
-these sha256. ``status`` and ``summary`` trust a job whose files all still stat the same and
-hash only what changed; a truncated or rewritten table (size, mtime or ctime differ) is
-re-hashed and found corrupt. The trade-off: bytes changed in place with size and all
-timestamps unchanged (bit rot, raw writes) go unnoticed there; ``coro status --verify``
-re-hashes everything and ignores the record, and ``Store.read_table`` always checks the
-sha256, so no corrupt table is ever read. Lines are appended (one write of a self-checksummed
-line, safe with several writers); a torn, malformed or missing record only means hashing
-again, never an error, and a store that cannot be written to is still read.
+As dvc keeps one: the record of a kind says job ``key`` was verified when its done.json,
+key.json and tables had these (size, mtime_ns, ctime_ns, inode), and the tables had these
+sha256. ``status`` and ``summary`` trust a job whose done.json and tables all still stat the
+same (two stats for a job of one table) and hash only what changed; a truncated or rewritten
+table (size, mtime or ctime differ) is re-hashed and found corrupt, and a removed done.json or
+job folder is seen. The trade-off: bytes changed in place with size and all timestamps
+unchanged (bit rot, raw writes) go unnoticed there, and so does an in-place edit of a job's
+small key.json, which ``coro`` never rewrites (a job folder arrives whole, by one rename);
+``coro status --verify`` re-hashes everything and ignores the record, reading a job parses its
+done.json and key.json, and ``Store.read_table`` always checks the sha256, so no corrupt table
+is ever read.
+
+A kind's record is two files under ``state/``:
+
+- ``<kind>.jsonl``, the log: one line per verified job, appended (one write of a
+  self-checksummed line, safe with several writers); a torn, malformed or missing line only
+  means hashing again, never an error; a line with only the key drops the job;
+- ``<kind>.npz``, the snapshot: the log folded into arrays (NumPy's format, read without
+  pickle) once the log has ``STATE_COMPACT_LINES`` lines, so that a record of 100,000 jobs
+  loads in a few hundredths of a second rather than parsing 100,000 lines of JSON. The log's
+  lines override the snapshot's. A snapshot that cannot be read is ignored (hashing again).
+
+A store that cannot be written to is still read.
 """
 
 from __future__ import annotations
@@ -18,12 +31,15 @@ import contextlib
 import hashlib
 import json
 import os
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-from coroboree.store.files import file_signature, replace_text
+import numpy as np
 
-STATE_COMPACT_LINES = 256  # rewrite a state record once it has this many lines and half are stale
+from coroboree.store.files import replace_text, temp_name
+
+STATE_COMPACT_LINES = 256  # fold the log into the snapshot once it has this many lines
 
 Entry = dict[str, Any]  # {"key", "done", "ingredients", "tables": {name: [*signature, sha256]}}
 
@@ -35,8 +51,8 @@ def state_line(entry: Entry) -> str:
 
 
 def read_state(path: Path) -> tuple[dict[str, Entry], dict[str, str], int]:
-    """The entries of a state record by key (the last valid line wins), their lines and how
-    many lines it has. Unreadable, torn or malformed lines are skipped."""
+    """The entries of a log by key (the last valid line wins), their lines and how many lines
+    it has. Unreadable, torn or malformed lines are skipped."""
     try:
         data = path.read_bytes()
     except OSError:
@@ -58,31 +74,248 @@ def read_state(path: Path) -> tuple[dict[str, Entry], dict[str, str], int]:
     return entries, lines, len(complete) + bool(tail)
 
 
+#: Multipliers of :func:`digest` (odd 64-bit constants).
+_MIX = (0x9E3779B97F4A7C15, 0xC2B2AE3D27D4EB4F, 0x165667B19E3779F9, 0xD6E8FEB86659FD93)
+_MASK = (1 << 64) - 1
+
+
+def digest(size: int, mtime_ns: int, ctime_ns: int, inode: int) -> int:
+    """A 64-bit digest of a file signature (what a snapshot compares per table; two
+    signatures that differ share a digest with a chance of about 2⁻⁶⁴)."""
+    a, b, c, d = _MIX
+    return ((size * a) ^ (mtime_ns * b) ^ (ctime_ns * c) ^ (inode * d)) & _MASK
+
+
+def _digests(sigs: np.ndarray) -> list[int]:
+    """:func:`digest` of each row of a (t, 4) int64 array, at NumPy's speed."""
+    u = sigs.astype(np.uint64)
+    out = np.zeros(len(u), dtype=np.uint64)
+    for col, m in enumerate(_MIX):
+        out ^= u[:, col] * np.uint64(m)  # uint64 arithmetic wraps as & _MASK does
+    return out.tolist()
+
+
+def _signature(path: str) -> list[int]:
+    st = os.stat(path)
+    return [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
+
+
+def entry_holds(entry: Entry, folder: str) -> bool:
+    """Whether the done.json and every table of ``entry`` (a job in ``folder``) stat as when
+    the job was verified."""
+    try:  # str paths: pathlib costs more than the stat
+        tables = entry["tables"]
+        if not tables or _signature(f"{folder}/done.json") != entry["done"]:
+            return False
+        return all(
+            _signature(f"{folder}/{name}.parquet") == state[:4] for name, state in tables.items()
+        )
+    except (OSError, KeyError, TypeError, AttributeError, ValueError):
+        return False
+
+
+class Snapshot:
+    """A folded record: per job its done.json's digest and the index of its tables, per table
+    its name and digest; the rest stays in the arrays until an entry is asked for."""
+
+    def __init__(self, arrays: Mapping[str, np.ndarray]) -> None:
+        keys = arrays["keys"]
+        offsets = arrays["offsets"]
+        n, t = len(keys), len(arrays["table_names"])
+        if not (
+            arrays["done"].shape == arrays["ingredients"].shape == (n, 4)
+            and offsets.shape == (n + 1,)
+            and arrays["table_sigs"].shape == (t, 4)
+            and arrays["table_sha"].shape == (t,)
+            and offsets[0] == 0
+            and offsets[-1] == t
+            and bool(np.all(np.diff(offsets) >= 0))
+        ):
+            raise ValueError("inconsistent state snapshot")
+        self.arrays = arrays
+        self.index = dict(zip(keys.astype(str).tolist(), range(n), strict=True))
+        self.offsets = offsets.tolist()
+        self.names = arrays["table_names"].tolist()
+        self.done = _digests(arrays["done"])
+        self.digests = _digests(arrays["table_sigs"])
+
+    @classmethod
+    def read(cls, path: Path) -> Snapshot | None:
+        """The snapshot at ``path``, or None when there is none or it cannot be read."""
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                return cls({name: z[name] for name in z.files})
+        except Exception:  # noqa: BLE001 - any unreadable snapshot only means hashing again
+            return None
+
+    def entry(self, i: int, key: str) -> Entry:
+        a = self.arrays
+        lo, hi = self.offsets[i], self.offsets[i + 1]
+        tables = {
+            self.names[j]: [*a["table_sigs"][j].tolist(), a["table_sha"][j].decode()]
+            for j in range(lo, hi)
+        }
+        return {
+            "key": key,
+            "done": a["done"][i].tolist(),
+            "ingredients": a["ingredients"][i].tolist(),
+            "tables": tables,
+        }
+
+
+def log_arrays(log: Mapping[str, Entry]) -> dict[str, np.ndarray]:
+    """A snapshot's arrays of the log's entries that have tables (the others are left out)."""
+    rows = []
+    for key, e in log.items():
+        tables = e.get("tables")
+        try:
+            if isinstance(tables, dict) and tables:
+                sig = [list(map(int, e["done"])), list(map(int, e["ingredients"]))]
+                cols = [(str(n), list(map(int, s[:4])), str(s[4])) for n, s in tables.items()]
+                if len(sig[0]) == len(sig[1]) == 4 and all(len(c[1]) == 4 for c in cols):
+                    rows.append((key, *sig, cols))
+        except (KeyError, TypeError, ValueError, IndexError):
+            continue
+    tables = [c for r in rows for c in r[3]]
+    return {
+        "keys": np.array([r[0] for r in rows], dtype="S"),
+        "done": np.array([r[1] for r in rows], dtype=np.int64).reshape(-1, 4),
+        "ingredients": np.array([r[2] for r in rows], dtype=np.int64).reshape(-1, 4),
+        "offsets": np.cumsum([0] + [len(r[3]) for r in rows], dtype=np.int64),
+        "table_names": np.array([c[0] for c in tables], dtype="U"),
+        "table_sigs": np.array([c[1] for c in tables], dtype=np.int64).reshape(-1, 4),
+        "table_sha": np.array([c[2] for c in tables], dtype="S"),
+    }
+
+
+def folded(snapshot: Snapshot | None, log: Mapping[str, Entry]) -> dict[str, np.ndarray]:
+    """The arrays of the log folded into the snapshot: the snapshot's jobs that the log does not
+    name, then the log's (array operations; no entry of the snapshot is rebuilt)."""
+    new = log_arrays(log)
+    if snapshot is None:
+        return new
+    old = snapshot.arrays
+    keep = ~np.isin(old["keys"], np.array(list(log), dtype="S"))
+    counts = np.diff(old["offsets"])
+    keep_tables = np.repeat(keep, counts)
+    out = {}
+    for name in ("keys", "done", "ingredients"):
+        out[name] = np.concatenate([old[name][keep], new[name]])
+    for name in ("table_names", "table_sigs", "table_sha"):
+        out[name] = np.concatenate([old[name][keep_tables], new[name]])
+    out["offsets"] = np.cumsum(
+        np.concatenate([[0], counts[keep], np.diff(new["offsets"])]), dtype=np.int64
+    )
+    return out
+
+
+def write_snapshot(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
+    """Write a snapshot's arrays to ``path`` atomically."""
+    tmp = path.with_name(temp_name("." + path.stem) + ".npz")
+    try:
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+        os.replace(tmp, path)
+    finally:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+
+
+class Entries(Mapping[str, Entry]):
+    """A kind's record by key: the log's entries over the snapshot's."""
+
+    def __init__(self, snapshot: Snapshot | None, log: dict[str, Entry]) -> None:
+        self.snapshot = snapshot
+        self.log = log
+
+    def __getitem__(self, key: str) -> Entry:
+        if key in self.log:
+            return self.log[key]
+        i = self.snapshot.index.get(key) if self.snapshot else None
+        if i is None:
+            raise KeyError(key)
+        return self.snapshot.entry(i, key)
+
+    def __iter__(self) -> Iterator[str]:
+        yield from self.log
+        if self.snapshot:
+            yield from (k for k in self.snapshot.index if k not in self.log)
+
+    def __len__(self) -> int:
+        extra = sum(k not in self.log for k in self.snapshot.index) if self.snapshot else 0
+        return len(self.log) + extra
+
+    def holds_many(self, keys: list[str], base: str) -> list[bool]:
+        """Whether each job key (its folder ``<base><key[:2]>/<key>``) was verified and its
+        done.json and tables stat the same as then: one loop, for a status of many jobs (the
+        snapshot's comparison by :func:`digest`, inlined)."""
+        snap, log = self.snapshot, self.log
+        index = snap.index if snap else {}
+        offsets, names = (snap.offsets, snap.names) if snap else ([], [])
+        done, digests = (snap.done, snap.digests) if snap else ([], [])
+        m0, m1, m2, m3 = _MIX
+        stat = os.stat
+        out = []
+        for key in keys:
+            folder = f"{base}{key[:2]}/{key}/"
+            entry = log.get(key)
+            if entry is not None:
+                out.append(entry_holds(entry, folder[:-1]))
+                continue
+            i = index.get(key)
+            if i is None:
+                out.append(False)
+                continue
+            lo, hi = offsets[i], offsets[i + 1]
+            try:
+                st = stat(folder + "done.json")
+                d = (st.st_size * m0) ^ (st.st_mtime_ns * m1) ^ (st.st_ctime_ns * m2)
+                ok = hi > lo and (d ^ (st.st_ino * m3)) & _MASK == done[i]
+                j = lo
+                while ok and j < hi:
+                    st = stat(folder + names[j] + ".parquet")
+                    d = (st.st_size * m0) ^ (st.st_mtime_ns * m1) ^ (st.st_ctime_ns * m2)
+                    ok = (d ^ (st.st_ino * m3)) & _MASK == digests[j]
+                    j += 1
+            except OSError:
+                ok = False
+            out.append(ok)
+        return out
+
+
 class StateRecords:
-    """The state records under ``<root>/state/``, each read once (and compacted when stale)."""
+    """The state records under ``<root>/state/``, each read once (and folded when long)."""
 
     def __init__(self, root: Path) -> None:
         self.root = root
-        self._entries: dict[str, dict[str, Entry]] = {}  # records read, by kind
+        self._entries: dict[str, Entries] = {}  # records read, by kind
 
     def path(self, kind: str) -> Path:
+        """The log of ``kind``."""
         return self.root / "state" / f"{kind}.jsonl"
 
-    def entries(self, kind: str) -> dict[str, Entry]:
+    def snapshot_path(self, kind: str) -> Path:
+        return self.root / "state" / f"{kind}.npz"
+
+    def entries(self, kind: str) -> Entries:
         """The state record of ``kind`` by key."""
         entries = self._entries.get(kind)
         if entries is None:
-            path = self.path(kind)
-            entries, lines, n_lines = read_state(path)
-            if n_lines >= STATE_COMPACT_LINES and n_lines > 2 * len(entries):
+            log, _, n_lines = read_state(self.path(kind))
+            entries = Entries(Snapshot.read(self.snapshot_path(kind)), log)
+            if n_lines >= STATE_COMPACT_LINES:
                 # lines another writer appends meanwhile may be lost: they are hashed again
-                with contextlib.suppress(OSError):
-                    replace_text(path, "".join(lines.values()))
+                with contextlib.suppress(OSError, ValueError):
+                    arrays = folded(entries.snapshot, log)
+                    snapshot = Snapshot(arrays)  # raises before writing if inconsistent
+                    write_snapshot(self.snapshot_path(kind), arrays)
+                    replace_text(self.path(kind), "")
+                    entries = Entries(snapshot, {})
             self._entries[kind] = entries
         return entries
 
     def append(self, kind: str, entry: Entry) -> None:
-        """Append one verified job to the state record (a read-only store just skips it)."""
+        """Append one verified job to the log (a read-only store just skips it)."""
         path = self.path(kind)
         flags = os.O_WRONLY | os.O_APPEND | os.O_CREAT
         try:
@@ -99,27 +332,14 @@ class StateRecords:
             return
         entries = self._entries.get(kind)
         if entries is not None:  # a record not read yet holds the line when it is read
-            entries[entry["key"]] = entry
+            entries.log[entry["key"]] = entry
 
     def forget(self, kind: str, key: str) -> None:
         """Drop job ``key``'s entry (by appending an empty one), if it has one."""
         if self.entries(kind).get(key, {}).get("tables"):
             self.append(kind, {"key": key})
 
-    def holds(self, kind: str, key: str, folder: str) -> bool:
-        """Whether the record says job ``key`` (in ``folder``) was verified and all its files
-        stat the same as then."""
-        entry = self.entries(kind).get(key)
-        if entry is None:
-            return False
-        try:  # str paths: pathlib costs more than the stat
-            if file_signature(f"{folder}/done.json") != entry["done"]:
-                return False
-            if file_signature(f"{folder}/key.json") != entry["ingredients"]:
-                return False
-            return all(
-                file_signature(f"{folder}/{name}.parquet") == state[:4]
-                for name, state in entry["tables"].items()
-            )
-        except (OSError, KeyError, TypeError, AttributeError):
-            return False
+    def holds(self, kind: str, key: str, base: str) -> bool:
+        """Whether the record says job ``key`` (in ``<base><key[:2]>/<key>``) was verified and
+        its done.json and tables stat the same as then."""
+        return self.entries(kind).holds_many([key], base)[0]

@@ -12,8 +12,8 @@ Layout under the store root (default ``./store``; ``--store DIR`` or
                                deletes them)
     tmp/                       staging folders of jobs being written
     checkpoints/<kind>/<key>/  checkpoints of a long job until it is done
-    state/<kind>.jsonl         the state record: what was verified, by os.stat
-                               (``coroboree.store.state``)
+    state/<kind>.jsonl, .npz   the state record (its log and its snapshot): what was
+                               verified, by os.stat (``coroboree.store.state``)
 
 A job is done only when its folder holds a ``done.json`` whose checksums
 match its tables. A job is staged in ``tmp/`` and moved into place with one
@@ -34,7 +34,7 @@ import contextlib
 import json
 import os
 import shutil
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -180,9 +180,9 @@ class Store:
         self._states.forget(kind, key)
 
     def _state_holds(self, kind: str, key: str) -> bool:
-        """Whether the state record says job ``key`` was verified and all its files stat the
-        same as then."""
-        return self._states.holds(kind, key, self._job_folder(kind, key))
+        """Whether the state record says job ``key`` was verified and its done.json and tables
+        stat the same as then."""
+        return self._states.holds(kind, key, os.path.join(self.root, "jobs", kind, ""))
 
     def usable(self, kind: str, key: str, verify: bool = False) -> bool:
         """Whether job folder ``kind/key`` is done and passes its checks.
@@ -239,9 +239,35 @@ class Store:
 
         verify: re-hash every table instead of trusting the state record (``usable``).
         """
-        key = spec.key
-        if not verify and self._state_holds(spec.kind, key):  # the common case, 3 stats
+        if not verify and self._state_holds(spec.kind, spec.key):  # the common case
             return "done"
+        return self._status_checked(spec, verify)
+
+    def statuses(self, specs: Iterable[JobSpec], verify: bool = False) -> list[str]:
+        """``status`` of each spec, in order: one pass, for many jobs (``coro status CONFIG``,
+        a run's skip list); the state record's check of a job costs a stat of its done.json and
+        one per table."""
+        specs = list(specs)
+        held = [False] * len(specs)
+        if not verify:
+            by_kind: dict[str, list[int]] = {}
+            for n, spec in enumerate(specs):
+                by_kind.setdefault(spec.kind, []).append(n)
+            for kind, where in by_kind.items():
+                base = os.path.join(self.root, "jobs", kind, "")
+                keys = [specs[n].key for n in where]
+                for n, ok in zip(
+                    where, self._states.entries(kind).holds_many(keys, base), strict=True
+                ):
+                    held[n] = ok
+        return [
+            "done" if ok else self._status_checked(spec, verify)
+            for spec, ok in zip(specs, held, strict=True)
+        ]
+
+    def _status_checked(self, spec: JobSpec, verify: bool) -> str:
+        """``status`` without the state record's shortcut."""
+        key = spec.key
         if os.path.exists(self._job_folder(spec.kind, key)):
             return "done" if self.usable(spec.kind, key, verify) else "corrupt"
         if self.failed_path(spec.kind, key).exists():

@@ -67,7 +67,8 @@ def test_json_holds_every_call_and_mode(bench, tmp_path, capsys):
     got = {(c["call"], c["mode"]) for c in result["calls"]}
     cold_warm = {"state record, cold", "state record, warm"}
     verify = {"verify, 1st call", "verify, 2nd call"}
-    want = {(c, m) for c in ("summary", "status") for m in cold_warm | verify}
+    folding = {"state record, folding"}
+    want = {(c, m) for c in ("summary", "status") for m in cold_warm | verify | folding}
     want |= {(c, m) for c in ("sql", "gc", "report") for m in cold_warm}
     assert got == want and len(result["calls"]) == len(want)
     assert all(c["seconds"] >= 0 for c in result["calls"])

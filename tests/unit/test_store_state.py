@@ -4,6 +4,7 @@ finds truncated or rewritten tables anyway, and a bad record only means hashing 
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 
@@ -203,13 +204,116 @@ def test_an_unwritable_state_record_is_no_error(tmp_path):
     assert Store(tmp_path).summary()[0]["done"] == 1
 
 
-def test_a_stale_record_is_compacted(tmp_path, hashes):
-    Store(tmp_path).write_job(SPEC, {"t": _table()})
+def test_a_long_log_is_folded_into_the_snapshot(tmp_path, hashes):
+    rec = Store(tmp_path).write_job(SPEC, {"t": _table(), "u": _table(3)})
     path = tmp_path / "state" / "demo.jsonl"
+    entry = Store(tmp_path)._state("demo")[SPEC.key]
     path.write_text(path.read_text() * STATE_COMPACT_LINES)
     hashes.clear()
     assert Store(tmp_path).status(SPEC) == "done" and hashes == []
-    assert len(path.read_text().splitlines()) == 1
+    assert path.read_text() == "" and (tmp_path / "state" / "demo.npz").is_file()
+    st = Store(tmp_path)  # from the snapshot alone
+    assert st.status(SPEC) == "done" and hashes == []
+    assert st._state("demo")[SPEC.key] == entry and len(st._state("demo")) == 1
+    (rec.path / "u.parquet").write_bytes((rec.path / "u.parquet").read_bytes()[:-10])
+    assert Store(tmp_path).status(SPEC) == "corrupt"
+
+
+def _many(st: Store, n: int) -> list[JobSpec]:
+    specs = [JobSpec("demo", {"x": x}) for x in range(n)]
+    for spec in specs:
+        st.write_job(spec, {"t": _table(3)})
+    return specs
+
+
+def test_the_log_overrides_the_snapshot(tmp_path, hashes):
+    specs = _many(Store(tmp_path), STATE_COMPACT_LINES)
+    assert Store(tmp_path).statuses(specs) == ["done"] * len(specs)  # folds the log
+    assert (tmp_path / "state" / "demo.jsonl").read_text() == ""
+    st = Store(tmp_path)
+    st._forget_state("demo", specs[0].key)  # one line: the job is dropped
+    hashes.clear()
+    assert Store(tmp_path).statuses(specs[:2]) == ["done", "done"] and len(hashes) == 1
+
+
+def test_a_second_fold_keeps_the_first_and_what_the_log_dropped_stays_dropped(tmp_path, hashes):
+    first = _many(Store(tmp_path), STATE_COMPACT_LINES)
+    Store(tmp_path).summary()  # the first fold
+    st = Store(tmp_path)
+    second = [JobSpec("demo", {"y": y}) for y in range(STATE_COMPACT_LINES)]
+    for spec in second:
+        st.write_job(spec, {"t": _table(3), "u": _table(2)})
+    st._forget_state("demo", first[5].key)  # reads the log of 256 lines: the second fold
+    assert len((tmp_path / "state" / "demo.jsonl").read_text().splitlines()) == 1
+    hashes.clear()
+    assert Store(tmp_path).statuses(first + second) == ["done"] * (2 * STATE_COMPACT_LINES)
+    assert len(hashes) == 1 and first[5].key in hashes[0]  # only the dropped job, hashed again
+    hashes.clear()
+    assert Store(tmp_path).statuses(first + second) == ["done"] * (2 * STATE_COMPACT_LINES)
+    assert hashes == []
+    again = Store(tmp_path)._state("demo")
+    assert len(again) == 2 * STATE_COMPACT_LINES
+    assert set(again[second[0].key]["tables"]) == {"t", "u"}
+
+
+@pytest.mark.parametrize("damage", ["garbage", "truncated", "pickle", "inconsistent"])
+def test_a_bad_snapshot_is_ignored_and_never_unpickled(tmp_path, hashes, damage):
+    import numpy as np
+
+    specs = _many(Store(tmp_path), STATE_COMPACT_LINES)
+    Store(tmp_path).summary()  # folds the log
+    snap = tmp_path / "state" / "demo.npz"
+    marker = tmp_path / "ran"
+    if damage == "garbage":
+        snap.write_bytes(b"not a snapshot")
+    elif damage == "truncated":
+        snap.write_bytes(snap.read_bytes()[:-100])
+    elif damage == "pickle":
+
+        class Planted:
+            def __reduce__(self):
+                return (os.system, (f"touch {marker}",))
+
+        with open(snap, "wb") as f:
+            np.savez(f, keys=np.array([Planted()], dtype=object))
+    else:
+        with np.load(snap) as z:
+            arrays = {name: z[name] for name in z.files}
+        arrays["offsets"] = arrays["offsets"][:-1]
+        with open(snap, "wb") as f:
+            np.savez(f, **arrays)
+    hashes.clear()
+    assert Store(tmp_path).statuses(specs) == ["done"] * len(specs)
+    assert len(hashes) == len(specs) and not marker.exists()
+
+
+def test_statuses_are_status_of_each(tmp_path):
+    st = Store(tmp_path)
+    specs = _many(st, STATE_COMPACT_LINES + 4)
+    Store(tmp_path).summary()  # folds the log
+    truncated = st.record("demo", specs[1].key).path / "t.parquet"
+    truncated.write_bytes(truncated.read_bytes()[:-10])
+    shutil.rmtree(st.job_dir("demo", specs[2].key))
+    (st.job_dir("demo", specs[3].key) / "done.json").unlink()
+    failed = JobSpec("demo", {"x": "failed"})
+    st.record_failure(failed, "boom")
+    mixed = [*specs[:4], failed, JobSpec("other", {"x": 0})]
+    expected = ["done", "corrupt", "missing", "corrupt", "failed", "missing"]
+    assert Store(tmp_path).statuses(mixed) == expected
+    assert [Store(tmp_path).status(s) for s in mixed] == expected
+    assert Store(tmp_path).statuses(mixed, verify=True) == expected
+
+
+def test_what_the_record_does_not_stat_verify_and_reading_find(tmp_path):
+    """The trade-off: the record stats a job's done.json and tables, not its key.json (coro
+    never rewrites it in place); --verify, and reading the job, find an edited one."""
+    st = Store(tmp_path)
+    rec = st.write_job(SPEC, {"t": _table()})
+    (rec.path / "key.json").write_text("{")
+    assert Store(tmp_path).status(SPEC) == "done"
+    assert Store(tmp_path).status(SPEC, verify=True) == "corrupt"
+    with pytest.raises(StoreError):
+        Store(tmp_path).record("demo", SPEC.key)
 
 
 WRITER = r"""
@@ -232,3 +336,16 @@ def test_several_writers_at_once(tmp_path, hashes):
     st = Store(tmp_path)
     assert [st.status(s) for s in specs] == ["done"] * 100
     assert hashes == [] and len(st._state("demo")) == 100
+
+
+def test_the_snapshots_digests_are_the_scalar_digest():
+    """The digests a snapshot computes with NumPy are those its check computes per stat."""
+    import numpy as np
+
+    from coroboree.store.state import _digests, digest
+
+    rng = np.random.default_rng(0)
+    sigs = rng.integers(-(2**62), 2**62, size=(50, 4), dtype=np.int64)
+    sigs[0] = [10261, 1797554349261223881, 1797554349261223881, 4925043]
+    assert _digests(sigs) == [digest(*row) for row in sigs.tolist()]
+    assert len(set(_digests(sigs))) == 50
