@@ -215,6 +215,7 @@ def figure(scale: Path, table: dict, out: Path) -> None:
     colours = {"loky": "C0", "dask": "C1", "slurm": "C2"}
     for name, style, tag in (
         ("dispatch_joblib.json", ":", "via joblib"),
+        ("dispatch_loud.json", "--", "loud timers"),
         ("dispatch.json", "-", ""),
     ):
         if not (scale / name).exists():
@@ -245,7 +246,9 @@ def figure(scale: Path, table: dict, out: Path) -> None:
     a.legend(fontsize=7)
     for name, style, tag in (
         ("overhead_1k_joblib.json", ":", "1,000 jobs via joblib"),
+        ("overhead_1k_loud.json", "--", "1,000 jobs, loud timers"),
         ("overhead_1k.json", "-", "1,000 jobs"),
+        ("overhead_10k_loud.json", "none", "10,000 jobs, loud timers"),
         ("overhead_10k.json", "none", "10,000 jobs"),
     ):
         if not (scale / name).exists():
@@ -261,7 +264,7 @@ def figure(scale: Path, table: dict, out: Path) -> None:
                 b.plot(
                     *zip(*pts, strict=True),
                     ls=style,
-                    marker="s" if style == "none" else "o",
+                    marker=("x" if "loud" in tag else "s") if style == "none" else "o",
                     ms=9 if style == "none" else 5,
                     color=colour,
                     label=f"{backend}, {tag}",
@@ -342,10 +345,11 @@ def store_figure(scale: Path, out: Path) -> list[dict]:
             (r["jobs"], r["us_per_job"]) for r in rows if (r["call"], r["mode"]) == (call, mode)
         )
         warm = "warm" in mode or call == "write"
+        folding = "folding" in mode
         ax.plot(
             *zip(*pts, strict=True),
-            marker="o" if warm else "x",
-            ls="-" if warm else ":",
+            marker="o" if warm else ("^" if folding else "x"),
+            ls="-" if warm else ("--" if folding else ":"),
             color=f"C{calls.index(call)}",
             label=f"{call}, {mode}",
         )
