@@ -211,7 +211,8 @@ def folded(snapshot: Snapshot | None, log: Mapping[str, Entry]) -> dict[str, np.
 
 def write_snapshot(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
     """Write a snapshot's arrays to ``path`` atomically."""
-    tmp = path.with_name(temp_name("." + path.stem) + ".npz")
+    tmp = path.with_name(temp_name("." + path.name))  # a name coro gc knows (a file object:
+    # np.savez adds no suffix)
     try:
         with open(tmp, "wb") as f:
             np.savez(f, **arrays)

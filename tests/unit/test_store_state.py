@@ -349,3 +349,17 @@ def test_the_snapshots_digests_are_the_scalar_digest():
     sigs[0] = [10261, 1797554349261223881, 1797554349261223881, 4925043]
     assert _digests(sigs) == [digest(*row) for row in sigs.tolist()]
     assert len(set(_digests(sigs))) == 50
+
+
+def test_the_snapshots_temp_file_is_one_coro_gc_would_collect(tmp_path, monkeypatch):
+    """A writer killed between writing the snapshot's temp file and its rename leaves a file
+    that ``coro gc`` recognises by its name (``.<name>.<host>.<pid>.<hex>``)."""
+    from coroboree.store import gc, state
+
+    moved = []
+    real = os.replace
+    monkeypatch.setattr(state.os, "replace", lambda a, b: moved.append(a) or real(a, b))
+    specs = _many(Store(tmp_path), STATE_COMPACT_LINES)
+    assert Store(tmp_path).statuses(specs) == ["done"] * len(specs)
+    (temp,) = [p for p in moved if str(p).endswith(tuple("0123456789abcdef")) and "npz" in str(p)]
+    assert gc._TEMP.match(temp.name) and temp.name.startswith(".demo.npz.")
