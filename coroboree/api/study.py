@@ -35,9 +35,10 @@ def pair_sweeps(store: Store) -> list[tuple[JobRecord, pd.DataFrame]]:
 @dataclass(frozen=True)
 class SweepStats:
     """The statistics of one sweep, the job they came from, the config that made it (ours),
-    its learned-stage variant and which robots it used (in words; ``study_robots``: over the study's own); and its
-    inference (``method.inference``: the finding decomposed, the crossed bootstrap's intervals,
-    the crossed random-effects model; ``{"reason": ...}`` where it could not be had)."""
+    its learned-stage variant and which robots it used (in words; ``study_robots``: over the
+    study's own); and its inference (``method.inference``: the finding decomposed, the crossed
+    bootstrap's intervals, the crossed random-effects model; ``{"reason": ...}`` where it could
+    not be had)."""
 
     kind: str
     key: str

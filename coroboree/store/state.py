@@ -37,7 +37,7 @@ from typing import Any
 
 import numpy as np
 
-from coroboree.store.files import replace_text, temp_name
+from coroboree.store.files import file_signature, replace_text, temp_name
 
 STATE_COMPACT_LINES = 256  # fold the log into the snapshot once it has this many lines
 
@@ -95,20 +95,16 @@ def _digests(sigs: np.ndarray) -> list[int]:
     return out.tolist()
 
 
-def _signature(path: str) -> list[int]:
-    st = os.stat(path)
-    return [st.st_size, st.st_mtime_ns, st.st_ctime_ns, st.st_ino]
-
-
 def entry_holds(entry: Entry, folder: str) -> bool:
     """Whether the done.json and every table of ``entry`` (a job in ``folder``) stat as when
     the job was verified."""
     try:  # str paths: pathlib costs more than the stat
         tables = entry["tables"]
-        if not tables or _signature(f"{folder}/done.json") != entry["done"]:
+        if not tables or file_signature(f"{folder}/done.json") != entry["done"]:
             return False
         return all(
-            _signature(f"{folder}/{name}.parquet") == state[:4] for name, state in tables.items()
+            file_signature(f"{folder}/{name}.parquet") == state[:4]
+            for name, state in tables.items()
         )
     except (OSError, KeyError, TypeError, AttributeError, ValueError):
         return False
