@@ -419,12 +419,19 @@ class Store:
         """
         rows = []
         for kind in self.kinds():
-            done = corrupt = 0
-            for key in self._folder_names(kind):
-                if self.usable(kind, key, verify):
-                    done += 1
-                else:
-                    corrupt += 1
+            names = self._folder_names(kind)
+            base = os.path.join(self.root, "jobs", kind, "")
+            held = (
+                [False] * len(names)
+                if verify
+                else self._states.entries(kind).holds_many(names, base)
+            )
+            done = sum(held) + sum(
+                self.usable(kind, key, verify)
+                for key, ok in zip(names, held, strict=True)
+                if not ok
+            )
+            corrupt = len(names) - done
             rows.append(
                 {"kind": kind, "done": done, "corrupt": corrupt, "failed": len(self.failures(kind))}
             )
