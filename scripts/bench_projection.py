@@ -18,6 +18,7 @@ figure. Writes ``projection.json`` and ``projection.png`` into the ``--scale`` f
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import random
 import sys
@@ -28,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from coroboree.config import RunnerConfig, load_config
+from coroboree.pipeline.jobs import DASK_BACKENDS, dask_batch
 from coroboree.pipeline.scale_model import Overheads, Stage, efficiency, stage_seconds
 
 REPO = Path(__file__).resolve().parents[1]
@@ -123,6 +125,15 @@ def stages(samples: dict[str, list[float]]) -> list[Stage]:
     return out
 
 
+def batched(stage: Stage, backend: str, workers: int) -> Stage:
+    """``stage`` with as many jobs per task as ``run_jobs`` puts in one on ``backend`` with
+    ``workers`` (``dask_batch``; one elsewhere, and for evaluations)."""
+    if not stage.jobs or backend not in DASK_BACKENDS:
+        return stage
+    runner = RunnerConfig(backend=backend, workers=workers)
+    return dataclasses.replace(stage, per_task=dask_batch(stage.tasks, runner))
+
+
 def _by_workers(rows: list[dict], backend: str, key: str) -> dict[int, float]:
     return {r["workers"]: r[key] for r in rows if r["backend"] == backend}
 
@@ -181,6 +192,7 @@ def check(scale: Path, costs: dict[str, dict[int, Overheads]]) -> list[dict]:
                 continue
             # the run's own jobs' compute (CPU seconds where they ran), in their order
             stage = Stage("check", 1, data["jobs"], tuple(run["compute_s"]), jobs=True)
+            stage = batched(stage, backend, w)
             measured = costs[backend]
             c = measured[max((k for k in measured if k <= w), default=min(measured))]
             model = stage_seconds(stage, w, c, cores=data["cores"], draws=1)
@@ -204,6 +216,10 @@ def _wall_ms(row: dict, cores: int) -> float:
     return 1e3 * row["per_job_overhead_s"] / min(row["workers"], cores)
 
 
+def _marker(tag: str) -> str:
+    return "x" if "loud" in tag else "^" if "one per task" in tag else "s"
+
+
 def figure(scale: Path, table: dict, out: Path) -> None:
     """Three panels: dispatch latency per task, pair jobs' wall overhead, the projection."""
     import matplotlib
@@ -216,6 +232,7 @@ def figure(scale: Path, table: dict, out: Path) -> None:
     for name, style, tag in (
         ("dispatch_joblib.json", ":", "via joblib"),
         ("dispatch_loud.json", "--", "loud timers"),
+        ("dispatch_tick200ms.json", "-.", "tick 200 ms"),
         ("dispatch.json", "-", ""),
     ):
         if not (scale / name).exists():
@@ -247,8 +264,10 @@ def figure(scale: Path, table: dict, out: Path) -> None:
     for name, style, tag in (
         ("overhead_1k_joblib.json", ":", "1,000 jobs via joblib"),
         ("overhead_1k_loud.json", "--", "1,000 jobs, loud timers"),
+        ("overhead_1k_one_per_task.json", "-.", "1,000 jobs, one per task"),
         ("overhead_1k.json", "-", "1,000 jobs"),
         ("overhead_10k_loud.json", "none", "10,000 jobs, loud timers"),
+        ("overhead_10k_one_per_task.json", "none", "10,000 jobs, one per task"),
         ("overhead_10k.json", "none", "10,000 jobs"),
     ):
         if not (scale / name).exists():
@@ -264,12 +283,13 @@ def figure(scale: Path, table: dict, out: Path) -> None:
                 b.plot(
                     *zip(*pts, strict=True),
                     ls=style,
-                    marker=("x" if "loud" in tag else "s") if style == "none" else "o",
+                    marker=_marker(tag) if style == "none" else "o",
                     ms=9 if style == "none" else 5,
                     color=colour,
                     label=f"{backend}, {tag}",
                 )
     b.axhline(10, color="grey", lw=0.8, ls="--")
+    b.set_ylim(0, 240)  # room for the legend above the points
     b.set_xscale("log", base=2)
     b.set(
         xlabel="workers (on 2 cores)",
@@ -402,12 +422,13 @@ def main(argv: list[str] | None = None) -> int:
     for backend, per_w in costs.items():
         table[backend] = {}
         for w, c in per_w.items():
-            secs = {s.name: stage_seconds(s, w, c) for s in parts}
-            useful = sum(float(np.mean(s.sample)) * s.tasks * s.batches for s in parts) / w
+            here = [batched(s, backend, w) for s in parts]
+            secs = {s.name: stage_seconds(s, w, c) for s in here}
+            useful = sum(float(np.mean(s.sample)) * s.tasks * s.batches for s in here) / w
             table[backend][str(w)] = {
                 "overheads": vars(c),
                 "hours": {k: v / 3600 for k, v in secs.items()},
-                "efficiency": {s.name: efficiency(s, w, c) for s in parts},
+                "efficiency": {s.name: efficiency(s, w, c) for s in here},
                 "total_h": sum(secs.values()) / 3600,
                 "useful_h": useful / 3600,
             }

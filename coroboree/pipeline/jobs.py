@@ -185,11 +185,15 @@ class _DaskMap:
 
 
 def dask_window(runner: RunnerConfig, workers: int) -> int:
-    """Calls in flight on Dask: four per worker the run may have (Slurm's adaptive maximum
-    included), and at least 16."""
+    """Calls in flight on Dask: four per worker the run may have, and at least 16."""
+    return max(16, 4 * _dask_workers(runner, workers))
+
+
+def _dask_workers(runner: RunnerConfig, workers: int) -> int:
+    """The workers a Dask run may have: ``workers``, or Slurm's adaptive maximum if more."""
     if runner.backend == "slurm" and runner.slurm.maximum_jobs:
-        workers = max(workers, runner.slurm.maximum_jobs * runner.slurm.cores)
-    return max(16, 4 * workers)
+        return max(workers, runner.slurm.maximum_jobs * runner.slurm.cores)
+    return workers
 
 
 def _register_ray() -> None:
@@ -230,9 +234,10 @@ def _dask_client(runner: RunnerConfig, workers: int) -> Iterator[Any]:
         return
     import dask
 
-    from coroboree.pipeline.dask_settings import QUIET_DASK
+    from coroboree.pipeline.dask_settings import QUIET_DASK, forked_workers
 
-    with dask.config.set(QUIET_DASK):
+    # the forkserver starts with the first worker: one BLAS thread, as for loky's workers
+    with _single_threaded_numerics(), dask.config.set({**QUIET_DASK, **forked_workers()}):
         cluster = LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
@@ -263,6 +268,7 @@ def run_jobs(
     todo: list[Job] = []
     skipped: list[tuple[str, str, str]] = []
     corrupt: list[str] = []
+    redo: set[str] = set()  # keys of the corrupt jobs
     done = 0
     statuses = store.statuses(job.spec for job in unique.values())
     for job, status in zip(unique.values(), statuses, strict=True):
@@ -270,6 +276,7 @@ def run_jobs(
             done += 1
         elif status == "corrupt":
             corrupt.append(str(store.job_dir(job.spec.kind, job.spec.key)))
+            redo.add(job.spec.key)
             todo.append(job)
         elif status == "failed" and not retry_failed:
             skipped.append((job.label, job.spec.key, store.failure_message(job.spec)))
@@ -291,7 +298,7 @@ def run_jobs(
             else:
                 try:
                     with _single_threaded_numerics(), parallel(runner, len(todo)) as par:
-                        for key, status, err in par(_delayed(root, job) for job in todo):
+                        for key, status, err in _results(par, root, todo, runner, redo):
                             if status == "failed":
                                 failed.append((labels[key], key, err))
                             progress.advance(desc, len(failed))
@@ -338,6 +345,54 @@ def _delayed(root: str, job: Job):
     import joblib
 
     return joblib.delayed(execute)(root, job)
+
+
+def _results(
+    par: Any, root: str, todo: list[Job], runner: RunnerConfig, redo: set[str]
+) -> Iterator[tuple[str, str, str]]:
+    """(key, status, error) of each job of ``todo`` as it finishes on ``par``'s workers; on
+    Dask, ``dask_batch`` jobs per task."""
+    size = dask_batch(len(todo), runner) if runner.backend in DASK_BACKENDS else 1
+    if size == 1:
+        yield from par(_delayed(root, job) for job in todo)
+        return
+    import joblib
+
+    batches = (todo[i : i + size] for i in range(0, len(todo), size))
+    calls = (
+        joblib.delayed(execute_batch)(root, b, {j.spec.key for j in b} & redo) for b in batches
+    )
+    for results in par(calls):
+        yield from results
+
+
+def dask_batch(n_jobs: int, runner: RunnerConfig) -> int:
+    """Jobs per Dask task: up to ``DASK_BATCH``, keeping at least 16 tasks per worker the run
+    may have, so that the last tasks leave no worker idle for long. A task costs about 3.5 ms
+    of CPU beyond its work (the client's, the scheduler's and the worker's: 16 workers,
+    ``scripts/bench_scale.py dispatch``); a batch pays it once for its jobs."""
+    return max(1, min(DASK_BATCH, n_jobs // (16 * _dask_workers(runner, runner.workers))))
+
+
+DASK_BATCH = 8  # at most this many jobs per Dask task
+
+
+def execute_batch(
+    store_root: str, jobs: Sequence[Job], redo: set[str]
+) -> list[tuple[str, str, str]]:
+    """:func:`execute` of each job in turn (runs on a worker). When Dask runs a batch again
+    because its worker was lost, the jobs it had already written are not computed again: a job
+    whose done.json exists is taken as done unless its key is in ``redo`` (it was corrupt when
+    the run was planned); the store's write keeps whichever copy arrived first in any case."""
+    out = []
+    store = Store(store_root)
+    for job in jobs:
+        folder = store.job_dir(job.spec.kind, job.spec.key)
+        if job.spec.key not in redo and (folder / "done.json").exists():
+            out.append((job.spec.key, "done", ""))
+        else:
+            out.append(execute(store_root, job))
+    return out
 
 
 class _single_threaded_numerics:

@@ -6,7 +6,8 @@ its slowest evaluation: its wall time is the makespan of its population's evalua
 in order to the first free worker, each evaluation lengthened by the backend's per-task
 overhead, and never less than the scheduler's serial cost of the generation's tasks. Pair
 jobs are independent: a sweep is one makespan of all its jobs, each lengthened by the
-per-task overhead and the store's cost of a job. Task times are drawn from measured samples
+per-task overhead and the store's cost of a job; where several jobs go in one task (Dask's
+batches of cheap jobs, ``jobs.dask_batch``), each job bears its share of the per-task costs. Task times are drawn from measured samples
 (seeded), so the makespan sees their spread. Where workers share fewer cores than there are
 workers (16 processes on this 2-core machine), all the CPU work — the tasks', the store's and
 the machinery's own — over the cores bounds a batch too.
@@ -58,31 +59,36 @@ def batch_seconds(
     costs: Overheads,
     jobs: bool = False,
     cores: int | None = None,
+    per_task: int = 1,
 ) -> float:
     """One barrier-bounded batch (a generation, or a whole sweep) of tasks: the longest of
     the makespan of the lengthened tasks, the scheduler's serial time, and — when the
     ``workers`` share ``cores`` CPUs (None: each has its own) — all the CPU work over the
-    cores that the machinery's background leaves. ``jobs``: the tasks are store-writing jobs."""
+    cores that the machinery's background leaves. ``jobs``: the tasks are store-writing jobs;
+    ``per_task``: durations (jobs) per task, which share its per-task costs."""
     store = costs.store_s if jobs else 0.0
-    latency = makespan([d + costs.per_task_s + store for d in durations], workers)
-    serial = len(durations) * costs.serial_s
+    k = max(1, per_task)
+    latency = makespan([d + costs.per_task_s / k + store for d in durations], workers)
+    serial = len(durations) * costs.serial_s / k
     if cores is None:
         return max(latency, serial)
     free = max(0.1, cores - costs.background_cores)
-    cpu = (float(sum(durations)) + len(durations) * (costs.cpu_per_task_s + store)) / free
+    cpu = (float(sum(durations)) + len(durations) * (costs.cpu_per_task_s / k + store)) / free
     return max(latency, serial, cpu)
 
 
 @dataclass(frozen=True)
 class Stage:
     """A part of the study: ``batches`` batches one after the other, each of ``tasks`` tasks
-    whose times are drawn from ``sample``; ``jobs``: store-writing jobs (pairs), not evaluations."""
+    whose times are drawn from ``sample``; ``jobs``: store-writing jobs (pairs), not evaluations;
+    ``per_task``: jobs per task (1 but for Dask's batches of cheap jobs)."""
 
     name: str
     batches: int
     tasks: int
     sample: tuple[float, ...]
     jobs: bool = False
+    per_task: int = 1
 
 
 def stage_seconds(
@@ -98,7 +104,9 @@ def stage_seconds(
     rng = np.random.default_rng(seed)
     sample = np.asarray(stage.sample, dtype=np.float64)
     per_batch = [
-        batch_seconds(rng.choice(sample, stage.tasks), workers, costs, stage.jobs, cores)
+        batch_seconds(
+            rng.choice(sample, stage.tasks), workers, costs, stage.jobs, cores, stage.per_task
+        )
         for _ in range(draws)
     ]
     return float(np.mean(per_batch)) * stage.batches

@@ -167,3 +167,74 @@ def test_dask_calls_are_all_run_with_a_bounded_number_in_flight():
     assert dask_window(RunnerConfig(backend="dask", workers=16), 16) == 64
     adaptive = RunnerConfig(backend="slurm", slurm=type(slurm)(maximum_jobs=10, cores=4))
     assert dask_window(adaptive, 2) == 160
+
+
+def test_dask_tasks_hold_several_cheap_jobs_when_there_are_many():
+    from coroboree.pipeline.jobs import DASK_BATCH, dask_batch
+
+    dask16 = RunnerConfig(backend="dask", workers=16)
+    assert dask_batch(10_000, dask16) == DASK_BATCH == 8
+    assert dask_batch(1_000, dask16) == 3  # at least 16 tasks per worker
+    assert dask_batch(255, dask16) == 1
+    assert dask_batch(90, RunnerConfig(backend="dask", workers=2)) == 2
+    slurm = RunnerConfig(backend="slurm", workers=2).slurm
+    adaptive = RunnerConfig(backend="slurm", slurm=type(slurm)(maximum_jobs=10, cores=4))
+    assert dask_batch(1_000, adaptive) == 1  # counted against the 40 workers it may get
+
+
+def test_a_batch_run_again_computes_only_the_jobs_it_had_not_written(tmp_path):
+    from coroboree.pipeline.jobs import execute_batch
+
+    CALLS.clear()
+    st = Store(tmp_path)
+    jobs = jobs_for([1, 2, 3, 4])
+    execute_batch(str(tmp_path), jobs[:2], set())  # the batch's first try, lost after two jobs
+    assert CALLS == [1, 2]
+    out = execute_batch(str(tmp_path), jobs, set())
+    assert CALLS == [1, 2, 3, 4] and [s for _, s, _ in out] == ["done"] * 4
+    (path,) = st.job_dir("square", jobs[0].spec.key).glob("t.parquet")
+    path.write_bytes(b"garbage")  # corrupt when the run was planned: computed again
+    execute_batch(str(tmp_path), jobs[:2], {jobs[0].spec.key})
+    assert CALLS == [1, 2, 3, 4, 1]
+    assert [st.status(j.spec) for j in jobs] == ["done"] * 4
+
+
+def test_dask_runs_batches_of_jobs_to_the_same_tables_as_loky(tmp_path):
+    pytest.importorskip("dask.distributed")
+    from coroboree.pipeline.jobs import dask_batch
+
+    values = list(range(-1, 69))  # x = -1 fails
+    runner = RunnerConfig(backend="dask", workers=2)
+    assert dask_batch(len(values), runner) == 2
+    loky, dask = Store(tmp_path / "loky"), Store(tmp_path / "dask")
+    run_jobs(loky, jobs_for(values), RunnerConfig(backend="loky", workers=2), "t")
+    rep = run_jobs(dask, jobs_for(values), runner, "t")
+    assert rep.ran == 70 and [f[0] for f in rep.failed] == ["x=-1"]
+
+    def tables(st):
+        return {r.key: st.read_table(r, "t").to_pylist() for r in st.iter_records("square")}
+
+    assert len(tables(dask)) == 69 and tables(loky) == tables(dask)
+
+
+def _imported(name: str) -> tuple[bool, str]:
+    import multiprocessing
+    import sys
+
+    return name in sys.modules, multiprocessing.current_process().name
+
+
+def test_local_cluster_workers_are_forked_with_the_job_modules_imported():
+    """The forkserver imported the job families (culture is imported by nothing here)."""
+    pytest.importorskip("dask.distributed")
+    import multiprocessing
+
+    import joblib
+
+    from coroboree.pipeline.jobs import parallel
+
+    if "forkserver" not in multiprocessing.get_all_start_methods():
+        pytest.skip("no forkserver on this platform")
+    with parallel(RunnerConfig(backend="dask", workers=2), 2) as par:
+        got = list(par(joblib.delayed(_imported)("coroboree.pipeline.culture") for _ in range(2)))
+    assert [imported for imported, _ in got] == [True, True]

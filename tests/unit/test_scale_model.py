@@ -70,3 +70,15 @@ def test_a_spread_of_task_times_costs_more_than_their_mean_at_the_barrier():
     spread = Stage("spread", batches=1, tasks=64, sample=(0.2, 1.0, 1.8))
     assert stage_seconds(spread, 64, costs) > stage_seconds(even, 64, costs)
     assert stage_seconds(spread, 64, costs, seed=3) == stage_seconds(spread, 64, costs, seed=3)
+
+
+def test_jobs_batched_into_tasks_share_the_per_task_costs_not_the_store_cost():
+    costs = Overheads(per_task_s=0.004, cpu_per_task_s=0.004, store_s=0.002, serial_s=0.001)
+    jobs = [0.1] * 800
+    one, eight = (batch_seconds(jobs, 16, costs, jobs=True, cores=2, per_task=k) for k in (1, 8))
+    assert one == pytest.approx((80 + 800 * (0.004 + 0.002)) / 2)  # CPU-bound on 2 cores
+    assert eight == pytest.approx((80 + 800 * (0.0005 + 0.002)) / 2)
+    serial = Overheads(0.0, serial_s=0.002)
+    assert batch_seconds([0.0] * 800, 256, serial, per_task=8) == pytest.approx(0.2)
+    stage = Stage("pairs", 1, 800, (0.1,), jobs=True, per_task=8)
+    assert stage_seconds(stage, 16, costs, cores=2, draws=1) == pytest.approx(eight)
