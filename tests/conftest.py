@@ -166,6 +166,20 @@ def done_tables(store: Path, kind: str) -> dict[str, bytes]:
     return out
 
 
+def sweep_equals_loky(legacy: Path, tmp_path: Path, robots: str, *backend: str) -> int:
+    """Run one short sweep of ``robots`` on loky and with the CLI options ``backend`` into two
+    stores under ``tmp_path``, assert that their pair tables are byte-identical, and return
+    how many pairs the sweep has."""
+    config = short_sweep_config(tmp_path / "check.toml", legacy, "backend-check")
+    args = ["pairs", str(config), "--robots", robots]
+    for store, options in (("loky", ()), ("other", backend)):
+        r = coro(*args, "--store", str(tmp_path / store), *options)
+        assert r.returncode == 0, r.stderr[-2000:]
+    expected = done_tables(tmp_path / "loky", "pair")
+    assert done_tables(tmp_path / "other", "pair") == expected
+    return len(expected)
+
+
 def short_sweep_config(path: Path, legacy: Path, name: str, seconds: float = 20.0) -> Path:
     """Write a config at ``path``: the study's robots from ``legacy``, a ``seconds`` protocol
     at Γ = 10 on 2 loky workers (backends are compared on it)."""

@@ -368,9 +368,9 @@ def _results(
 
 def dask_batch(n_jobs: int, runner: RunnerConfig) -> int:
     """Jobs per Dask task: up to ``DASK_BATCH``, keeping at least 16 tasks per worker the run
-    may have, so that the last tasks leave no worker idle for long. A task costs about 3.5 ms
-    of CPU beyond its work (the client's, the scheduler's and the worker's: 16 workers,
-    ``scripts/bench_scale.py dispatch``); a batch pays it once for its jobs."""
+    may have, so that the last tasks leave no worker idle for long. A task costs 3.5–4 ms of
+    CPU beyond its work (the client's, the scheduler's and the worker's, with 16 workers on 2
+    cores: ``scripts/bench_scale.py dispatch``); a batch pays it once for its jobs."""
     return max(1, min(DASK_BATCH, n_jobs // (16 * _dask_workers(runner, runner.workers))))
 
 

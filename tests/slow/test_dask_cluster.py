@@ -19,7 +19,14 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import REPO, coro, done_tables, short_sweep_config, wait_for_done
+from tests.conftest import (
+    REPO,
+    coro,
+    done_tables,
+    short_sweep_config,
+    sweep_equals_loky,
+    wait_for_done,
+)
 
 pytestmark = pytest.mark.slow
 pytest.importorskip("distributed")
@@ -145,11 +152,4 @@ def test_a_sweep_on_a_dask_cluster_equals_loky_and_survives_a_killed_worker(
 def test_a_sweep_on_a_local_cluster_of_forked_workers_equals_loky(legacy_dir, tmp_path):
     """``--backend dask`` without a scheduler: a LocalCluster whose workers are forked from a
     preloaded forkserver and take the 90 pairs two to a task (``dask_batch``)."""
-    config = short_sweep_config(tmp_path / "local.toml", legacy_dir, "local-dask-check")
-    args = ["pairs", str(config), "--robots", ROBOTS]
-    r = coro(*args, "--store", str(tmp_path / "loky"))
-    assert r.returncode == 0, r.stderr[-2000:]
-    r = coro(*args, "--store", str(tmp_path / "dask"), "--backend", "dask")
-    assert r.returncode == 0, r.stderr[-2000:]
-    expected = done_tables(tmp_path / "loky", "pair")
-    assert len(expected) == 90 and done_tables(tmp_path / "dask", "pair") == expected
+    assert sweep_equals_loky(legacy_dir, tmp_path, ROBOTS, "--backend", "dask") == 90

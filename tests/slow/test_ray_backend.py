@@ -19,7 +19,15 @@ from pathlib import Path
 
 import pytest
 
-from tests.conftest import REPO, coro, done_count, done_tables, short_sweep_config, wait_for_done
+from tests.conftest import (
+    REPO,
+    coro,
+    done_count,
+    done_tables,
+    short_sweep_config,
+    sweep_equals_loky,
+    wait_for_done,
+)
 
 pytestmark = pytest.mark.slow
 pytest.importorskip("ray")
@@ -28,14 +36,7 @@ ROBOTS = "quad_00,quad_01,quad_02,hex_00,hex_01,hex_02"
 
 
 def test_a_sweep_on_ray_equals_loky(legacy_dir, tmp_path):
-    config = short_sweep_config(tmp_path / "ray.toml", legacy_dir, "ray-check")
-    args = ["pairs", str(config), "--robots", ROBOTS]
-    r = coro(*args, "--store", str(tmp_path / "loky"))
-    assert r.returncode == 0, r.stderr[-2000:]
-    r = coro(*args, "--store", str(tmp_path / "ray"), "--backend", "ray")
-    assert r.returncode == 0, r.stderr[-2000:]
-    expected = done_tables(tmp_path / "loky", "pair")
-    assert len(expected) == 30 and done_tables(tmp_path / "ray", "pair") == expected
+    assert sweep_equals_loky(legacy_dir, tmp_path, ROBOTS, "--backend", "ray") == 30
 
 
 def _free_port() -> int:
