@@ -245,17 +245,19 @@ class Entries(Mapping[str, Entry]):
     def holds_many(self, keys: list[str], base: str) -> list[bool]:
         """Whether each job key (its folder ``<base><key[:2]>/<key>``) was verified and its
         done.json and tables stat the same as then: one loop, for a status of many jobs (the
-        snapshot's comparison by :func:`digest`, inlined). Each shard folder ``<key[:2]>`` is
-        opened once and its jobs' files are statted relative to it (``dir_fd``), so the kernel
-        walks two path components per stat instead of the whole path."""
+        snapshot's comparison by :func:`digest`, inlined). For many jobs each shard folder
+        ``<key[:2]>`` is opened once and its jobs' files are statted relative to it (``dir_fd``),
+        so the kernel walks two path components per stat instead of the whole path."""
         snap, log = self.snapshot, self.log
         index = snap.index if snap else {}
         offsets, names = (snap.offsets, snap.names) if snap else ([], [])
         done, digests = (snap.done, snap.digests) if snap else ([], [])
         m0, m1, m2, m3 = _MIX
-        with _Shards(base, many=len(keys) > 1) as shards:
-            stat, shard = shards.stat, shards.fd
-            out = []
+        stat = os.stat
+        relative = len(keys) > 1 and os.stat in os.supports_dir_fd
+        shards: dict[str, int] = {}  # shard name -> its open folder (relative stats)
+        out = []
+        try:
             for key in keys:
                 entry = log.get(key)
                 if entry is not None:
@@ -266,54 +268,31 @@ class Entries(Mapping[str, Entry]):
                     out.append(False)
                     continue
                 lo, hi = offsets[i], offsets[i + 1]
-                folder = key + "/"
                 try:
-                    fd = shard(key)
-                    st = stat(folder + "done.json", dir_fd=fd)
+                    if relative:
+                        where = shards.get(key[:2])
+                        if where is None:
+                            flags = os.O_RDONLY | os.O_DIRECTORY
+                            where = shards[key[:2]] = os.open(base + key[:2], flags)
+                        folder = key + "/"
+                    else:
+                        where, folder = None, f"{base}{key[:2]}/{key}/"
+                    st = stat(folder + "done.json", dir_fd=where)
                     d = (st.st_size * m0) ^ (st.st_mtime_ns * m1) ^ (st.st_ctime_ns * m2)
                     ok = hi > lo and (d ^ (st.st_ino * m3)) & _MASK == done[i]
                     j = lo
                     while ok and j < hi:
-                        st = stat(folder + names[j] + ".parquet", dir_fd=fd)
+                        st = stat(folder + names[j] + ".parquet", dir_fd=where)
                         d = (st.st_size * m0) ^ (st.st_mtime_ns * m1) ^ (st.st_ctime_ns * m2)
                         ok = (d ^ (st.st_ino * m3)) & _MASK == digests[j]
                         j += 1
                 except OSError:
                     ok = False
                 out.append(ok)
-        return out
-
-
-class _Shards:
-    """The shard folders ``<base><key[:2]>`` of one kind, each opened once, for ``os.stat``
-    relative to them; for a single job, or where ``dir_fd`` is not supported, the whole path
-    is statted instead (opening its shard would cost more than it saves)."""
-
-    def __init__(self, base: str, many: bool) -> None:
-        self.base = base
-        self.many = many and os.stat in os.supports_dir_fd
-        self.fds: dict[str, int] = {}
-
-    def __enter__(self) -> _Shards:
-        if not self.many:
-            self.stat = lambda path, dir_fd: os.stat(dir_fd + path)  # type: ignore[assignment]
-            self.fd = lambda key: f"{self.base}{key[:2]}/"  # type: ignore[assignment]
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        for fd in self.fds.values():
-            with contextlib.suppress(OSError):
+        finally:
+            for fd in shards.values():
                 os.close(fd)
-
-    stat = staticmethod(os.stat)
-
-    def fd(self, key: str) -> int:
-        """The open shard folder of ``key`` (OSError when it cannot be opened)."""
-        fd = self.fds.get(key[:2])
-        if fd is None:
-            fd = os.open(self.base + key[:2], os.O_RDONLY | os.O_DIRECTORY)
-            self.fds[key[:2]] = fd
-        return fd
+        return out
 
 
 class StateRecords:
