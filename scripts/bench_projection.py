@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from coroboree.config import RunnerConfig, load_config
-from coroboree.pipeline.jobs import DASK_BACKENDS, dask_batch
+from coroboree.pipeline.dask_backend import DASK_BACKENDS, dask_batch
 from coroboree.pipeline.scale_model import Overheads, Stage, efficiency, stage_seconds
 
 REPO = Path(__file__).resolve().parents[1]

@@ -15,8 +15,6 @@ one job.
 
 from __future__ import annotations
 
-import itertools
-import os
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
@@ -28,6 +26,14 @@ import pyarrow as pa
 
 from coroboree.config import RunnerConfig
 from coroboree.errors import CoroError
+from coroboree.pipeline.dask_backend import (
+    DASK_BACKENDS,
+    DaskMap,
+    dask_batch,
+    dask_client,
+    dask_window,
+)
+from coroboree.pipeline.numerics import single_threaded_numerics
 from coroboree.store.store import JobSpec, Store
 
 Compute = Callable[[JobSpec, Store], dict[str, pa.Table]]
@@ -131,7 +137,7 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
     ``runner.scheduler``, or a LocalCluster on loopback when none is given; slurm: Dask
     workers in Slurm jobs (:mod:`coroboree.pipeline.slurm`); ray: ray's joblib backend.
     Sequential when there is one task or worker. On Dask the calls go to the client itself
-    (:class:`_DaskMap`), not through joblib's Dask backend.
+    (:class:`~coroboree.pipeline.dask_backend.DaskMap`), not through joblib's Dask backend.
     """
     import joblib
 
@@ -140,8 +146,8 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
         yield joblib.Parallel(n_jobs=1, backend="sequential", return_as="generator_unordered")
         return
     if runner.backend in DASK_BACKENDS:
-        with _dask_client(runner, workers) as client:
-            yield _DaskMap(client, dask_window(runner, workers))
+        with dask_client(runner, workers) as client:
+            yield DaskMap(client, dask_window(runner, workers))
         return
     if runner.backend == "ray":  # ray's joblib backend returns lists only: progress at the end
         _register_ray()
@@ -152,101 +158,12 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
     )
 
 
-class _DaskMap:
-    """``par(delayed_calls)`` on a Dask client, results as they finish, with at most
-    ``window`` calls in flight (more are submitted as results come back).
-
-    Not joblib's Dask backend: it scatters each argument over 1 kB (a job) to a worker before
-    the call, a round trip more per job, and keeps only twice the workers it saw at the start
-    in flight, so workers that join later (Slurm jobs) wait. Not everything at once either:
-    10,000 futures submitted together starved the scheduler on 2 cores until the client lost
-    its connection (measured)."""
-
-    def __init__(self, client: Any, window: int) -> None:
-        self.client = client
-        self.window = max(1, window)
-
-    def __call__(self, calls: Any) -> Iterator[Any]:
-        from distributed import as_completed
-
-        pending = iter(calls)
-
-        def submit(n: int) -> list[Any]:
-            return [
-                self.client.submit(fn, *args, pure=False, **kw)
-                for fn, args, kw in itertools.islice(pending, n)
-            ]
-
-        running = as_completed(submit(self.window))
-        for future in running:
-            for more in submit(1):
-                running.add(more)
-            yield future.result()
-
-
-def dask_window(runner: RunnerConfig, workers: int) -> int:
-    """Calls in flight on Dask: four per worker the run may have, and at least 16."""
-    return max(16, 4 * _dask_workers(runner, workers))
-
-
-def _dask_workers(runner: RunnerConfig, workers: int) -> int:
-    """The workers a Dask run may have: ``workers``, or Slurm's adaptive maximum if more."""
-    if runner.backend == "slurm" and runner.slurm.maximum_jobs:
-        return max(workers, runner.slurm.maximum_jobs * runner.slurm.cores)
-    return workers
-
-
 def _register_ray() -> None:
     try:
         from ray.util.joblib import register_ray
     except ImportError:
         raise CoroError("the ray backend needs ray (pip install 'ray')") from None
     register_ray()
-
-
-#: Backends whose workers are Dask workers (joblib's dask backend drives both).
-DASK_BACKENDS = ("dask", "slurm")
-
-
-@contextmanager
-def _dask_client(runner: RunnerConfig, workers: int) -> Iterator[Any]:
-    if runner.backend == "slurm":
-        from coroboree.pipeline.slurm import slurm_client
-
-        with slurm_client(runner, workers) as client:
-            yield client
-        return
-    try:
-        from dask.distributed import Client, LocalCluster
-    except ImportError:
-        raise CoroError(
-            "the dask backend needs dask[distributed] (pip install 'dask[distributed]')"
-        ) from None
-    if runner.scheduler:
-        try:
-            client = Client(runner.scheduler, timeout="3s")
-        except (OSError, TimeoutError) as exc:
-            raise CoroError(
-                f"cannot reach the Dask scheduler at {runner.scheduler} ({type(exc).__name__})"
-            ) from None
-        with client:
-            yield client
-        return
-    import dask
-
-    from coroboree.pipeline.dask_settings import QUIET_DASK, forked_workers
-
-    # the forkserver starts with the first worker: one BLAS thread, as for loky's workers
-    with _single_threaded_numerics(), dask.config.set({**QUIET_DASK, **forked_workers()}):
-        cluster = LocalCluster(
-            n_workers=workers,
-            threads_per_worker=1,
-            processes=True,
-            host="127.0.0.1",
-            dashboard_address=None,
-        )
-    with cluster, Client(cluster) as client:
-        yield client
 
 
 def run_jobs(
@@ -297,7 +214,7 @@ def run_jobs(
                     progress.advance(desc, len(failed))
             else:
                 try:
-                    with _single_threaded_numerics(), parallel(runner, len(todo)) as par:
+                    with single_threaded_numerics(), parallel(runner, len(todo)) as par:
                         for key, status, err in _results(par, root, todo, runner, redo):
                             if status == "failed":
                                 failed.append((labels[key], key, err))
@@ -366,17 +283,6 @@ def _results(
         yield from results
 
 
-def dask_batch(n_jobs: int, runner: RunnerConfig) -> int:
-    """Jobs per Dask task: up to ``DASK_BATCH``, keeping at least 16 tasks per worker the run
-    may have, so that the last tasks leave no worker idle for long. A task costs 3.5–4 ms of
-    CPU beyond its work (the client's, the scheduler's and the worker's, with 16 workers on 2
-    cores: ``scripts/bench_scale.py dispatch``); a batch pays it once for its jobs."""
-    return max(1, min(DASK_BATCH, n_jobs // (16 * _dask_workers(runner, runner.workers))))
-
-
-DASK_BATCH = 8  # at most this many jobs per Dask task
-
-
 def execute_batch(
     store_root: str, jobs: Sequence[Job], redo: set[str]
 ) -> list[tuple[str, str, str]]:
@@ -393,25 +299,6 @@ def execute_batch(
         else:
             out.append(execute(store_root, job))
     return out
-
-
-class _single_threaded_numerics:
-    """Keep BLAS in each worker to one thread: the parallelism is across jobs."""
-
-    def __enter__(self) -> None:
-        self._old = {
-            k: os.environ.get(k)
-            for k in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
-        }
-        for k in self._old:
-            os.environ.setdefault(k, "1")
-
-    def __exit__(self, *exc: object) -> None:
-        for k, v in self._old.items():
-            if v is None:
-                os.environ.pop(k, None)
-            else:
-                os.environ[k] = v
 
 
 @contextmanager
@@ -431,11 +318,11 @@ def ordered_runner(
         yield lambda fn, tasks: [fn(t) for t in tasks]
         return
     if runner.backend in DASK_BACKENDS:
-        with _dask_client(runner, runner.workers) as client:
+        with dask_client(runner, runner.workers) as client:
             yield lambda fn, tasks: client.gather(client.map(fn, list(tasks), pure=False))
         return
     if runner.backend == "ray":
         _register_ray()
     par = joblib.Parallel(n_jobs=runner.workers, backend=runner.backend, return_as="list")
-    with _single_threaded_numerics():
+    with single_threaded_numerics():
         yield lambda fn, tasks: list(par(joblib.delayed(fn)(t) for t in tasks))

@@ -7,7 +7,7 @@ in order to the first free worker, each evaluation lengthened by the backend's p
 overhead, and never less than the scheduler's serial cost of the generation's tasks. Pair
 jobs are independent: a sweep is one makespan of all its jobs, each lengthened by the
 per-task overhead and the store's cost of a job; where several jobs go in one task (Dask's
-batches of cheap jobs, ``jobs.dask_batch``), each job bears its share of the per-task costs. Task times are drawn from measured samples
+batches of cheap jobs, ``dask_backend.dask_batch``), each job bears its share of the per-task costs. Task times are drawn from measured samples
 (seeded), so the makespan sees their spread. Where workers share fewer cores than there are
 workers (16 processes on this 2-core machine), all the CPU work — the tasks', the store's and
 the machinery's own — over the cores bounds a batch too.
