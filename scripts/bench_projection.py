@@ -355,6 +355,7 @@ def store_figure(scale: Path, out: Path) -> list[dict]:
             "us_per_job": 1e6 * d["write_s"]["pairs"] / d["n"],
         }
         for d in runs
+        if d.get("pairs_written", d["n"]) == d["n"]  # a kept store's run wrote nothing
     ]
     fig, ax = plt.subplots(figsize=(7.5, 4.4))
     calls = ["summary", "status", "sql", "gc", "report", "write"]

@@ -23,7 +23,10 @@ which reads the record the cold call appended line by line and folds it into its
 a ``coro status``). "cold"
 means no state record, not a cold OS file cache: the files were just written. A store written
 by ``write_job`` has its record from the start; a cold one is, say, a copied store. Imports
-(DuckDB's included) are done before the first timing: a new process pays them once on top.
+(DuckDB's included) are done before the first timing: a new process pays them once on top, and
+so it pays numba's start where a status uses the compiled batch stat
+(``coroboree.store.batch_stat``, from ``MIN_FILES`` files on): that start is timed last, in a new
+process.
 
 The pair jobs' inputs stand for the robots' record-free jobs (one made-up key per robot); those
 jobs are not written, as no timed call reads them. ``--store DIR`` keeps the store (and reuses
@@ -38,6 +41,7 @@ import json
 import platform
 import random
 import shutil
+import subprocess
 import sys
 import tempfile
 import time
@@ -56,7 +60,7 @@ from coroboree.pipeline.jobs import Job
 from coroboree.pipeline.pairs import compute_sweep, recorded_spec
 from coroboree.pipeline.sweeps import run_gathering
 from coroboree.robot.robot import Robot
-from coroboree.store import schemas
+from coroboree.store import batch_stat, schemas
 from coroboree.store import sql as _sql  # noqa: F401  (DuckDB's import, paid before any timing)
 from coroboree.store.store import JobRecord, JobSpec, Store
 
@@ -92,12 +96,14 @@ def free_key(robot_id: str) -> str:
 
 @dataclass(frozen=True)
 class Built:
-    """The store's jobs (pairs, then sweeps, then analyses) and what writing them took (s)."""
+    """The store's jobs (pairs, then sweeps, then analyses), what writing them took (s) and how
+    many pair jobs were written (not found in a kept store)."""
 
     pairs: list[JobSpec]
     sweeps: list[JobRecord]
     analyses: list[JobSpec]
     write_s: dict[str, float]
+    written: int
 
     @property
     def specs(self) -> list[JobSpec]:
@@ -110,6 +116,7 @@ def build(root: Path, n_jobs: int) -> Built:
     robots = {r: Robot(r, r.split("_")[0], (), None, "legacy") for r in ROBOTS}
     store = Store(root)
     blocks: list[tuple[float, list[plan.PairJobSpec]]] = []
+    written = 0
     start = time.perf_counter()
     for first in range(0, n_jobs, len(PAIRS)):
         gamma = 5.0 * (1 + first // len(PAIRS))
@@ -126,6 +133,7 @@ def build(root: Path, n_jobs: int) -> Built:
             planned.append(job)
             if store.status(job.spec) != "done":
                 store.write_job(job.spec, {"pair": table.slice(i, 1)})
+                written += 1
         blocks.append((gamma, planned))
     pairs_s = time.perf_counter() - start
 
@@ -149,6 +157,7 @@ def build(root: Path, n_jobs: int) -> Built:
         sweeps,
         analyses,
         {"pairs": pairs_s, "sweeps": sweeps_s, "analyses": analyses_s},
+        written,
     )
 
 
@@ -240,6 +249,25 @@ def measure(root: Path, built: Built) -> list[tuple[str, str, float]]:
     return out
 
 
+START = """
+import time
+import coroboree.cli.main  # what a coro process has imported before its store's calls
+from coroboree.store import batch_stat
+t = time.perf_counter()
+ok = batch_stat.available()
+print(ok, time.perf_counter() - t)
+"""
+
+
+def batch_stat_start() -> tuple[bool, float]:
+    """Whether the compiled batch stat works here and what its first call costs in a new
+    process (numba's start, which the status of a store of ``batch_stat.MIN_FILES`` files or
+    more pays once on top of its warm time)."""
+    done = subprocess.run([sys.executable, "-c", START], capture_output=True, text=True)
+    ok, seconds = done.stdout.split()
+    return ok == "True", float(seconds)
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--jobs", type=int, default=1200, help="pair jobs in the store")
@@ -265,6 +293,11 @@ def main(argv: list[str] | None = None) -> int:
         for what, how, seconds in measure(root, built):
             print(f"{what:8s} {how:22s} {seconds:8.3f} {1e6 * seconds / n_jobs:8.0f}")
             rows.append({"call": what, "mode": how, "seconds": seconds})
+        compiled, start_s = batch_stat_start()
+        print(
+            f"the compiled batch stat ({'used' if compiled else 'not available'} from "
+            f"{batch_stat.MIN_FILES} files): its start in a new process {start_s:.3f} s"
+        )
         if args.json is not None:
             result = {
                 "n": len(built.pairs),  # pair jobs
@@ -273,7 +306,13 @@ def main(argv: list[str] | None = None) -> int:
                 "analysis_jobs": len(built.analyses),
                 "jobs": n_jobs,
                 "write_s": {**built.write_s, "total": write_s},
+                "pairs_written": built.written,  # < pair_jobs: a kept store, write_s not a build
                 "calls": rows,
+                "batch_stat": {
+                    "available": compiled,
+                    "min_files": batch_stat.MIN_FILES,
+                    "start_s": start_s,
+                },
                 "sql": SQL,
                 "python": platform.python_version(),
                 "host": platform.node(),

@@ -36,9 +36,13 @@ def pytest_configure(config) -> None:
     """Before xdist starts its workers (``pytest -n 2``), compile librosa's numba kernels once
     in the controlling process, so that they are cached on disk when the workers start: two
     workers compiling the same cached librosa gufunc at once on a fresh virtual environment left
-    a cache entry that made every later load segfault (seen in a CI rehearsal, test_sound.py)."""
+    a cache entry that made every later load segfault (seen in a CI rehearsal, test_sound.py).
+    The store's batch stat kernel is compiled here too, for the same reason."""
     if hasattr(config, "workerinput"):  # a worker: the controller has warmed the cache
         return
+    from coroboree.store import batch_stat
+
+    batch_stat.available()
     from coroboree.method.audio import OnsetSettings, Sound, detect_onsets
 
     settings = OnsetSettings()

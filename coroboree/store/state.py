@@ -32,11 +32,13 @@ import hashlib
 import json
 import os
 from collections.abc import Iterator, Mapping
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from coroboree.store import batch_stat
 from coroboree.store.files import file_signature, replace_text, temp_name
 
 STATE_COMPACT_LINES = 256  # fold the log into the snapshot once it has this many lines
@@ -130,10 +132,24 @@ class Snapshot:
             raise ValueError("inconsistent state snapshot")
         self.arrays = arrays
         self.index = dict(zip(keys.astype(str).tolist(), range(n), strict=True))
-        self.offsets = offsets.tolist()
-        self.names = arrays["table_names"].tolist()
-        self.done = _digests(arrays["done"])
-        self.digests = _digests(arrays["table_sigs"])
+
+    # what the Python loop of Entries.holds_many reads, as lists (the compiled check reads the
+    # arrays, so a large status does not build them)
+    @cached_property
+    def offsets(self) -> list[int]:
+        return self.arrays["offsets"].tolist()
+
+    @cached_property
+    def names(self) -> list[str]:
+        return self.arrays["table_names"].tolist()
+
+    @cached_property
+    def done(self) -> list[int]:
+        return _digests(self.arrays["done"])
+
+    @cached_property
+    def digests(self) -> list[int]:
+        return _digests(self.arrays["table_sigs"])
 
     @classmethod
     def read(cls, path: Path) -> Snapshot | None:
@@ -247,7 +263,12 @@ class Entries(Mapping[str, Entry]):
         done.json and tables stat the same as then: one loop, for a status of many jobs (the
         snapshot's comparison by :func:`digest`, inlined). For many jobs each shard folder
         ``<key[:2]>`` is opened once and its jobs' files are statted relative to it (``dir_fd``),
-        so the kernel walks two path components per stat instead of the whole path."""
+        so the kernel walks two path components per stat instead of the whole path. From
+        :data:`batch_stat.MIN_FILES` files (two a job, counted roughly) the snapshot's jobs are
+        statted by :meth:`_holds_batched` instead, where :func:`batch_stat.available`."""
+        many = 2 * len(keys) >= batch_stat.MIN_FILES
+        if self.snapshot is not None and many and batch_stat.available():
+            return self._holds_batched(keys, base)
         snap, log = self.snapshot, self.log
         index = snap.index if snap else {}
         offsets, names = (snap.offsets, snap.names) if snap else ([], [])
@@ -293,6 +314,55 @@ class Entries(Mapping[str, Entry]):
             for fd in shards.values():
                 os.close(fd)
         return out
+
+    def _holds_batched(self, keys: list[str], base: str) -> list[bool]:
+        """:meth:`holds_many` with the snapshot's jobs statted in one compiled loop
+        (:func:`batch_stat.signatures`) and compared with the snapshot's signatures as arrays
+        (whole signatures, not their digests); the log's jobs as in the loop."""
+        snap, log = self.snapshot, self.log
+        assert snap is not None
+        out = np.zeros(len(keys), dtype=bool)
+        get = snap.index.get
+        where = np.array([get(k, -1) for k in keys], dtype=np.int64)  # row in the snapshot
+        for n, key in enumerate(keys) if log else ():
+            entry = log.get(key)
+            if entry is not None:  # the log's entry overrides the snapshot's
+                out[n] = entry_holds(entry, f"{base}{key[:2]}/{key}")
+                where[n] = -1
+        rows = np.flatnonzero(where >= 0)
+        jobs = where[rows]
+        a = snap.arrays
+        first = a["offsets"][jobs]
+        counts = a["offsets"][jobs + 1] - first
+        # each job's tables: rows first[j] .. first[j] + counts[j] - 1 of the table arrays
+        owner = np.repeat(np.arange(len(jobs)), counts)
+        tables = np.arange(len(owner)) + np.repeat(first - (np.cumsum(counts) - counts), counts)
+        mine = [keys[n] for n in rows.tolist()]
+        names = [f"{k}/done.json" for k in mine]
+        names += [
+            f"{mine[j]}/{t}.parquet"
+            for j, t in zip(owner.tolist(), a["table_names"][tables].tolist(), strict=True)
+        ]
+        shards: dict[str, int] = {}
+        try:
+            for k in mine:
+                if k[:2] not in shards:
+                    try:
+                        shards[k[:2]] = os.open(base + k[:2], os.O_RDONLY | os.O_DIRECTORY)
+                    except OSError:
+                        shards[k[:2]] = -1  # every stat in it fails
+            at = [shards[k[:2]] for k in mine]
+            folders = np.array(at + [at[j] for j in owner.tolist()], dtype=np.int32)
+            got = batch_stat.signatures(folders, names)
+        finally:
+            for fd in shards.values():
+                if fd >= 0:
+                    os.close(fd)
+        same = (got == np.concatenate([a["done"][jobs], a["table_sigs"][tables]])).all(axis=1)
+        m = len(jobs)
+        wrong_tables = np.bincount(owner[~same[m:]], minlength=m)
+        out[rows] = same[:m] & (counts > 0) & (wrong_tables == 0)
+        return out.tolist()
 
 
 class StateRecords:

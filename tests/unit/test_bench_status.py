@@ -72,9 +72,14 @@ def test_json_holds_every_call_and_mode(bench, tmp_path, capsys):
     want |= {(c, m) for c in ("sql", "gc", "report") for m in cold_warm}
     assert got == want and len(result["calls"]) == len(want)
     assert all(c["seconds"] >= 0 for c in result["calls"])
+    start = result["batch_stat"]
+    assert start["available"] == (sys.platform == "linux") and start["start_s"] > 0
     assert "report   state record, warm" in capsys.readouterr().out
     # a kept store is reused: nothing new is written the second time
     before = sorted(p.name for p in (tmp_path / "s" / "jobs" / schemas.PAIR.name).rglob("*"))
-    assert bench.main(["--jobs", "12", "--store", str(tmp_path / "s")]) == 0
+    assert result["pairs_written"] == 12
+    again = tmp_path / "again.json"
+    assert bench.main(["--jobs", "12", "--store", str(tmp_path / "s"), "--json", str(again)]) == 0
+    assert json.loads(again.read_text(encoding="utf-8"))["pairs_written"] == 0
     after = sorted(p.name for p in (tmp_path / "s" / "jobs" / schemas.PAIR.name).rglob("*"))
     assert before == after
