@@ -142,7 +142,8 @@ ROBOT_COLUMNS = (
 )
 
 
-def _median(values: pd.Series) -> float | None:
+def median_or_none(values: pd.Series) -> float | None:
+    """The median of the numeric values (others dropped), None where there are none."""
     v = pd.to_numeric(values, errors="coerce").dropna()
     return float(v.median()) if len(v) else None
 
@@ -177,10 +178,10 @@ def robot_aggregates(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT)
                     "feedback_ran": ran,
                     "sync_success": sync_ok,
                     "learn_success": learn_ok,
-                    "median_sync_stability": _median(mine["sync_stability"]),
-                    "median_learn_stability": _median(fed["learn_stability"]),
-                    "median_d_sync_free": _median(mine["d_sync_free"]),
-                    "median_d_learn_free": _median(mine["d_learn_free"]),
+                    "median_sync_stability": median_or_none(mine["sync_stability"]),
+                    "median_learn_stability": median_or_none(fed["learn_stability"]),
+                    "median_d_sync_free": median_or_none(mine["d_sync_free"]),
+                    "median_d_learn_free": median_or_none(mine["d_learn_free"]),
                     "mean_input": mean_input,
                 }
             )

@@ -27,7 +27,12 @@ import pandas as pd
 from scipy.stats import wilcoxon
 
 from coroboree.errors import CoroError
-from coroboree.method.analysis import FOOT_DRAGGER_INPUT, kept_pairs, sweep_statistics
+from coroboree.method.analysis import (
+    FOOT_DRAGGER_INPUT,
+    kept_pairs,
+    median_or_none,
+    sweep_statistics,
+)
 
 #: The columns the statistics read.
 REQUIRED_COLUMNS = (
@@ -94,11 +99,6 @@ def sample_masks(kept: pd.DataFrame) -> dict[str, pd.Series]:
     return {"ran": ran, "fed": fed, "paired": fed & sync.notna()}
 
 
-def _median(values: pd.Series) -> float | None:
-    v = values.dropna()
-    return float(v.median()) if len(v) else None
-
-
 # --- the finding, decomposed --------------------------------------------------------------
 
 
@@ -159,11 +159,11 @@ def decomposition(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) ->
     selection = {
         "n_ran": int(ran.sum()),
         "n_never_ran": int(never.sum()),
-        "median_sync_ran": _median(sync[ran]),
-        "median_sync_never_ran": _median(sync[never]),
+        "median_sync_ran": median_or_none(sync[ran]),
+        "median_sync_never_ran": median_or_none(sync[never]),
         "difference": None,
         "n_ran_without_feedback": int(zero.sum()),
-        "median_sync_ran_without_feedback": _median(sync[zero]),
+        "median_sync_ran_without_feedback": median_or_none(sync[zero]),
         "reason": None,
     }
     if selection["median_sync_ran"] is None or selection["median_sync_never_ran"] is None:
@@ -175,8 +175,8 @@ def decomposition(pairs: pd.DataFrame, threshold: float = FOOT_DRAGGER_INPUT) ->
     diff = (learned - sync)[both].to_numpy(dtype=float)
     paired: dict[str, Any] = {
         "n": int(both.sum()),
-        "median_sync": _median(sync[both]),
-        "median_learned": _median(learned[both]),
+        "median_sync": median_or_none(sync[both]),
+        "median_learned": median_or_none(learned[both]),
         "median_difference": float(np.median(diff)) if len(diff) else None,
         "mean_difference": float(diff.mean()) if len(diff) else None,
         "n_improving": int((diff > 0).sum()),

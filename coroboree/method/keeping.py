@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from coroboree.method.analysis import FOOT_DRAGGER_INPUT
+from coroboree.method.analysis import FOOT_DRAGGER_INPUT, median_or_none
 from coroboree.method.crossed_bootstrap import DEFAULT_DRAWS, pair_grid, robot_counts
 from coroboree.method.decomposition import (
     LEVEL,
@@ -62,11 +62,6 @@ def _column(frame: pd.DataFrame, name: str) -> pd.Series:
     if name not in frame:
         return pd.Series(np.nan, index=frame.index)
     return numeric_column(frame, name)
-
-
-def _median(v: pd.Series) -> float | None:
-    v = v.dropna()
-    return float(v.median()) if len(v) else None
 
 
 def spearman(a: pd.Series, b: pd.Series) -> float | None:
@@ -129,11 +124,11 @@ def keeping(
         not_worse=share,
         not_worse_low=low,
         not_worse_high=high,
-        median_d_learn_target=_median(_column(ran, "d_learn_target")),
-        median_d_learn_free=_median(_column(ran, "d_learn_free")),
+        median_d_learn_target=median_or_none(_column(ran, "d_learn_target")),
+        median_d_learn_free=median_or_none(_column(ran, "d_learn_free")),
         rho_teacher=spearman(learned, teacher_period),
         rho_own=spearman(learned, _column(ran, "free_period")),
-        median_threshold=_median(threshold_end),
+        median_threshold=median_or_none(threshold_end),
         collapsed=float((threshold_end <= 0.05).mean()) if threshold_end.notna().any() else None,
     )
 

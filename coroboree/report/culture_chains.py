@@ -8,6 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
+from coroboree.method.keeping import spearman
 from coroboree.store import schemas
 from coroboree.store.store import Store, StoreError
 
@@ -80,11 +81,9 @@ def per_generation(cs: ChainSet) -> pd.DataFrame:
 
 
 def _spearman(a: pd.Series, b: pd.Series) -> float:
-    """Spearman's ρ of two period columns over the rows where both are positive (NaN: < 4)."""
-    ok = (a > 0) & (b > 0)
-    if ok.sum() < 4 or a[ok].nunique() < 2 or b[ok].nunique() < 2:
-        return np.nan
-    return float(a[ok].corr(b[ok], method="spearman"))
+    """:func:`coroboree.method.keeping.spearman` of two period columns, NaN where undefined."""
+    rho = spearman(a, b)
+    return np.nan if rho is None else rho
 
 
 def period_ratio(num: pd.Series, den: pd.Series) -> pd.Series:
