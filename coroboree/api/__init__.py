@@ -1,87 +1,99 @@
 """What the CLI calls: typed functions of a config and a store; they return results, never print.
 
 One module per family (study, pairs, culture, sound, evolution, pipeline, robot, bench,
-calibration, store, report);
-this package re-exports their public names, so ``from coroboree import api; api.run_pairs(...)``
-reads the same whatever module holds a function. Progress (bars, stage lines) goes to the
+calibration, store, report); this package names their public functions and classes, so
+``from coroboree import api; api.run_pairs(...)`` reads the same whatever module holds a
+function. Progress (bars, stage lines) goes to the
 :class:`~coroboree.pipeline.jobs.Progress` the caller hands in.
+
+The names are resolved on first use (PEP 562, from :data:`_HOMES`): a command imports only the
+families it calls, so ``coro status`` does not import the simulator, SciPy's signal package or
+the report's plotting (about 3 s of imports that every command paid before). A new family adds
+its public names to :data:`_HOMES`; ``tests/unit/test_api_names.py`` checks the table.
 """
 
-from coroboree.api.bench import (
-    BodyBench,
-    EvolveBenchResult,
-    GaitCheckResult,
-    GenerationBench,
-    PairsBench,
-    bench_bodies,
-    bench_evolve,
-    bench_generations,
-    bench_pairs,
-    candidate_config,
-    gait_check,
-    parse_physics,
-    with_physics,
-)
-from coroboree.api.calibration import (
-    CalibrationResult,
-    calibration_target,
-    check_calibration,
-    run_calibrate,
-)
-from coroboree.api.culture import (
-    run_chains,
-    run_society,
-    society_summaries,
-)
-from coroboree.api.evolution import (
-    evolved_robots,
-    init_configs,
-    run_evolve,
-    run_filter_evolve,
-    run_select,
-)
-from coroboree.api.pairs import (
-    FreeRunsResult,
-    LearnResult,
-    PairsResult,
-    SweepResult,
-    check_gammas,
-    learn_pair,
-    record_free,
-    robot_set,
-    run_pairs,
-    with_learned_stages,
-)
-from coroboree.api.pipeline import (
-    RunResult,
-    pipeline_dag,
-    pipeline_status,
-    run_pipeline,
-)
-from coroboree.api.report import build_report, report_inputs
-from coroboree.api.robot import SimResult, simulate
-from coroboree.api.sound import (
-    SonifyResult,
-    SoundPairsResult,
-    SoundSweepResult,
-    learn_from_sound,
-    listen,
-    listen_settings,
-    run_sound_pairs,
-    sonify,
-)
-from coroboree.api.store import (
-    collect_garbage,
-    existing_store,
-    explain,
-    sql_query,
-    sql_schema,
-)
-from coroboree.api.study import (
-    SweepAgreement,
-    SweepStats,
-    agreements,
-    analyze,
-    import_legacy,
-    pair_sweeps,
-)
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+#: Each public name and the module of this package that holds it.
+_HOMES: dict[str, str] = {
+    "BodyBench": "bench",
+    "EvolveBenchResult": "bench",
+    "GaitCheckResult": "bench",
+    "GenerationBench": "bench",
+    "PairsBench": "bench",
+    "bench_bodies": "bench",
+    "bench_evolve": "bench",
+    "bench_generations": "bench",
+    "bench_pairs": "bench",
+    "candidate_config": "bench",
+    "gait_check": "bench",
+    "parse_physics": "bench",
+    "with_physics": "bench",
+    "CalibrationResult": "calibration",
+    "calibration_target": "calibration",
+    "check_calibration": "calibration",
+    "run_calibrate": "calibration",
+    "run_chains": "culture",
+    "run_society": "culture",
+    "society_summaries": "culture",
+    "evolved_robots": "evolution",
+    "init_configs": "evolution",
+    "run_evolve": "evolution",
+    "run_filter_evolve": "evolution",
+    "run_select": "evolution",
+    "FreeRunsResult": "pairs",
+    "LearnResult": "pairs",
+    "PairsResult": "pairs",
+    "SweepResult": "pairs",
+    "check_gammas": "pairs",
+    "learn_pair": "pairs",
+    "record_free": "pairs",
+    "robot_set": "pairs",
+    "run_pairs": "pairs",
+    "with_learned_stages": "pairs",
+    "RunResult": "pipeline",
+    "pipeline_dag": "pipeline",
+    "pipeline_status": "pipeline",
+    "run_pipeline": "pipeline",
+    "build_report": "report",
+    "report_inputs": "report",
+    "SimResult": "robot",
+    "simulate": "robot",
+    "SonifyResult": "sound",
+    "SoundPairsResult": "sound",
+    "SoundSweepResult": "sound",
+    "learn_from_sound": "sound",
+    "listen": "sound",
+    "listen_settings": "sound",
+    "run_sound_pairs": "sound",
+    "sonify": "sound",
+    "collect_garbage": "store",
+    "existing_store": "store",
+    "explain": "store",
+    "sql_query": "store",
+    "sql_schema": "store",
+    "SweepAgreement": "study",
+    "SweepStats": "study",
+    "agreements": "study",
+    "analyze": "study",
+    "import_legacy": "study",
+    "pair_sweeps": "study",
+}
+
+__all__ = sorted(_HOMES)
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOMES.get(name)
+    if home is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{home}"), name)
+    globals()[name] = value  # the next lookup is a plain global
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_HOMES))

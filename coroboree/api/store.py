@@ -6,7 +6,6 @@ from typing import TYPE_CHECKING, Any
 
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
-from coroboree.pipeline import plan
 from coroboree.store.gc import GcPlan, apply_gc, plan_gc
 from coroboree.store.store import Store
 
@@ -32,6 +31,8 @@ def collect_garbage(
     """``coro gc``: what the store no longer needs (see ``store.gc``), keeping whatever the
     configs' jobs own; freed only with ``delete``. Returns the plan and the bytes freed."""
     existing_store(store)
+    from coroboree.pipeline import plan  # the simulator's imports, only for gc with configs
+
     keep = frozenset(s.key for cfg in cfgs for st in plan.stages(cfg, store) for s in st.specs)
     found = plan_gc(store, include_quarantine, keep)
     return found, apply_gc(found) if delete else None
