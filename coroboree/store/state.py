@@ -234,6 +234,35 @@ def write_snapshot(path: Path, arrays: Mapping[str, np.ndarray]) -> None:
             tmp.unlink()
 
 
+class ShardFolders:
+    """The shard folders ``<base><key[:2]>`` of one status, each opened once for stats relative
+    to it and closed at the end; a folder that cannot be opened is -1, so every stat in it
+    fails (``OSError``, or size -1 from :func:`batch_stat.signatures`)."""
+
+    def __init__(self, base: str) -> None:
+        self.base = base
+        self.fds: dict[str, int] = {}
+
+    def fd(self, key: str) -> int:
+        """The open shard folder of job ``key``."""
+        fd = self.fds.get(key[:2])
+        if fd is None:
+            try:
+                fd = os.open(self.base + key[:2], os.O_RDONLY | os.O_DIRECTORY)
+            except OSError:
+                fd = -1
+            self.fds[key[:2]] = fd
+        return fd
+
+    def __enter__(self) -> ShardFolders:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for fd in self.fds.values():
+            if fd >= 0:
+                os.close(fd)
+
+
 class Entries(Mapping[str, Entry]):
     """A kind's record by key: the log's entries over the snapshot's."""
 
@@ -276,9 +305,8 @@ class Entries(Mapping[str, Entry]):
         m0, m1, m2, m3 = _MIX
         stat = os.stat
         relative = len(keys) > 1 and os.stat in os.supports_dir_fd
-        shards: dict[str, int] = {}  # shard name -> its open folder (relative stats)
         out = []
-        try:
+        with ShardFolders(base) as shards:
             for key in keys:
                 entry = log.get(key)
                 if entry is not None:
@@ -291,11 +319,7 @@ class Entries(Mapping[str, Entry]):
                 lo, hi = offsets[i], offsets[i + 1]
                 try:
                     if relative:
-                        where = shards.get(key[:2])
-                        if where is None:
-                            flags = os.O_RDONLY | os.O_DIRECTORY
-                            where = shards[key[:2]] = os.open(base + key[:2], flags)
-                        folder = key + "/"
+                        where, folder = shards.fd(key), key + "/"
                     else:
                         where, folder = None, f"{base}{key[:2]}/{key}/"
                     st = stat(folder + "done.json", dir_fd=where)
@@ -310,9 +334,6 @@ class Entries(Mapping[str, Entry]):
                 except OSError:
                     ok = False
                 out.append(ok)
-        finally:
-            for fd in shards.values():
-                os.close(fd)
         return out
 
     def _holds_batched(self, keys: list[str], base: str) -> list[bool]:
@@ -343,21 +364,10 @@ class Entries(Mapping[str, Entry]):
             f"{mine[j]}/{t}.parquet"
             for j, t in zip(owner.tolist(), a["table_names"][tables].tolist(), strict=True)
         ]
-        shards: dict[str, int] = {}
-        try:
-            for k in mine:
-                if k[:2] not in shards:
-                    try:
-                        shards[k[:2]] = os.open(base + k[:2], os.O_RDONLY | os.O_DIRECTORY)
-                    except OSError:
-                        shards[k[:2]] = -1  # every stat in it fails
-            at = [shards[k[:2]] for k in mine]
+        with ShardFolders(base) as shards:
+            at = [shards.fd(k) for k in mine]
             folders = np.array(at + [at[j] for j in owner.tolist()], dtype=np.int32)
             got = batch_stat.signatures(folders, names)
-        finally:
-            for fd in shards.values():
-                if fd >= 0:
-                    os.close(fd)
         same = (got == np.concatenate([a["done"][jobs], a["table_sigs"][tables]])).all(axis=1)
         m = len(jobs)
         wrong_tables = np.bincount(owner[~same[m:]], minlength=m)
