@@ -430,8 +430,3 @@ class StateRecords:
         """Drop job ``key``'s entry (by appending an empty one), if it has one."""
         if self.entries(kind).get(key, {}).get("tables"):
             self.append(kind, {"key": key})
-
-    def holds(self, kind: str, key: str, base: str) -> bool:
-        """Whether the record says job ``key`` (in ``<base><key[:2]>/<key>``) was verified and
-        its done.json and tables stat the same as then."""
-        return self.entries(kind).holds_many([key], base)[0]

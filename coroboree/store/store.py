@@ -179,10 +179,11 @@ class Store:
         """Drop job ``key``'s entry (by appending an empty one), if it has one."""
         self._states.forget(kind, key)
 
-    def _state_holds(self, kind: str, key: str) -> bool:
-        """Whether the state record says job ``key`` was verified and its done.json and tables
-        stat the same as then."""
-        return self._states.holds(kind, key, os.path.join(self.root, "jobs", kind, ""))
+    def _state_holds(self, kind: str, keys: list[str]) -> list[bool]:
+        """Whether the state record says each job of ``keys`` was verified and its done.json
+        and tables stat the same as then (one pass over them all)."""
+        base = os.path.join(self.root, "jobs", kind, "")
+        return self._states.entries(kind).holds_many(keys, base)
 
     def usable(self, kind: str, key: str, verify: bool = False) -> bool:
         """Whether job folder ``kind/key`` is done and passes its checks.
@@ -190,7 +191,7 @@ class Store:
         By default the state record spares the sha256 of files that stat as when last
         verified (and is updated); ``verify`` re-hashes every table and ignores the record.
         """
-        if not verify and self._state_holds(kind, key):
+        if not verify and self._state_holds(kind, [key])[0]:
             return True
         folder = self.job_dir(kind, key)
         try:
@@ -239,7 +240,7 @@ class Store:
 
         verify: re-hash every table instead of trusting the state record (``usable``).
         """
-        if not verify and self._state_holds(spec.kind, spec.key):  # the common case
+        if not verify and self._state_holds(spec.kind, [spec.key])[0]:  # the common case
             return "done"
         return self._status_checked(spec, verify)
 
@@ -254,11 +255,8 @@ class Store:
             for n, spec in enumerate(specs):
                 by_kind.setdefault(spec.kind, []).append(n)
             for kind, where in by_kind.items():
-                base = os.path.join(self.root, "jobs", kind, "")
                 keys = [specs[n].key for n in where]
-                for n, ok in zip(
-                    where, self._states.entries(kind).holds_many(keys, base), strict=True
-                ):
+                for n, ok in zip(where, self._state_holds(kind, keys), strict=True):
                     held[n] = ok
         return [
             "done" if ok else self._status_checked(spec, verify)
@@ -420,12 +418,7 @@ class Store:
         rows = []
         for kind in self.kinds():
             names = self._folder_names(kind)
-            base = os.path.join(self.root, "jobs", kind, "")
-            held = (
-                [False] * len(names)
-                if verify
-                else self._states.entries(kind).holds_many(names, base)
-            )
+            held = [False] * len(names) if verify else self._state_holds(kind, names)
             done = sum(held) + sum(
                 self.usable(kind, key, verify)
                 for key, ok in zip(names, held, strict=True)
