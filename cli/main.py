@@ -36,6 +36,7 @@ LISTING[:] = [
     "select",
     "filter-evolve",
     "calibrate",
+    "fit-pairs",
     "init",
     "run",
     "status",

@@ -95,3 +95,53 @@ def calibration_check(name: str, evaluations: dict[str, Any]) -> None:
     for morph, ev in evaluations.items():
         echo(f"{morph}: loss {ev.loss:.3f}")
         calibration_targets(ev.targets)
+
+
+@command("fit-pairs", runner=True)
+def fit_pairs(
+    opts: Options,
+    config: ConfigArg,
+    write: Annotated[
+        Path | None,
+        typer.Option(
+            "--write",
+            help="Where to write the fitted bodies (default: the file CONFIG's bodies_from names, beside CONFIG).",
+            show_default=False,
+        ),
+    ] = None,
+) -> None:
+    """The declared second stage: fit [pair_fit]'s body parameters on the study's training split of Γ = 10 pairs (learners quad_00, quad_02, …, hex_00, hex_02, …); an interrupted fit resumes."""
+    from coroboree import api
+
+    cfg, st = opts.config(config, bodies_optional=True)
+    res, written = api.run_pair_fit(cfg, st, config, write, TqdmProgress())
+    c = res.candidates
+    best = c.iloc[int(c["loss"].to_numpy().argmin())]
+    start = c.iloc[0]
+    echo(
+        f"pair fit {res.key[:12]}: {len(c)} candidates; loss {start['loss']:.3f} at the start, {best['loss']:.3f} best (generation {best['generation']})"
+    )
+    for label, row in (("start", start), ("best", best)):
+        t = json.loads(row["targets"])
+        ours, study = t["ours"], t["study"]
+        parts = [
+            f"sync {_pct(ours.get('sync_success'))} vs {_pct(study.get('sync_success'))}",
+            f"learned of ran {_pct(ours.get('learn_success_ran'))} vs {_pct(study.get('learn_success_ran'))}",
+            f"stability sync {_num(ours.get('median_stability_sync'))} vs {_num(study.get('median_stability_sync'))}",
+            f"learned {_num(ours.get('median_stability_learned'))} vs {_num(study.get('median_stability_learned'))}",
+            f"paired {_num(ours.get('paired_learned_minus_sync'))} vs {_num(study.get('paired_learned_minus_sync'))}",
+        ]
+        echo(
+            f"  {label} (train split): "
+            + "; ".join(parts)
+            + f"; draggers {','.join(t['draggers']) or '–'}"
+        )
+    echo(f"fitted bodies: {written}")
+
+
+def _pct(v: Any) -> str:
+    return "–" if v is None else f"{100 * v:.1f} %"
+
+
+def _num(v: Any) -> str:
+    return "–" if v is None else f"{v:+.3f}" if v < 0 else f"{v:.3f}"

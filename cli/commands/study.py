@@ -63,6 +63,14 @@ def analyze(
         ),
     ] = 2000,
     seed: Annotated[int, typer.Option(help="The bootstrap's seed.")] = 0,
+    split: Annotated[
+        str,
+        typer.Option(
+            "--split",
+            help="With --against-study: all pairs, or only those whose learner is in the "
+            "train split (quad_00, quad_02, …, hex_00, …) or the test split (the others).",
+        ),
+    ] = "all",
 ) -> None:
     """METHOD §7's statistics for every pair sweep in the store, then the finding decomposed and its 95 % intervals with robots as the unit of replication."""
     import json
@@ -71,7 +79,7 @@ def analyze(
 
     st = opts.open_store()
     if against_study:
-        found = api.agreements(st)
+        found = api.agreements(st, split)
         if json_out:
             echo(json.dumps([a.to_dict() for a in found], indent=1))
             return
@@ -81,6 +89,7 @@ def analyze(
         for a in found:
             echo(
                 f"\nours (job {a.key[:12]}, config {a.config or '?'}) against the study, Γ = {a.gamma:g} s⁻¹"
+                + ("" if split == "all" else f", {split} split of the learners")
             )
             for line in agreement_lines(a.result):
                 echo("  " + line)

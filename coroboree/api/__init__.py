@@ -36,6 +36,8 @@ _HOMES: dict[str, str] = {
     "calibration_target": "calibration",
     "check_calibration": "calibration",
     "run_calibrate": "calibration",
+    "PairFitResult": "calibration",
+    "run_pair_fit": "calibration",
     "run_chains": "culture",
     "run_society": "culture",
     "society_summaries": "culture",

@@ -1,5 +1,6 @@
 """Calibrating the bodies to the study's free-run data (coro calibrate); the loop and the
-calibrated config it writes are in ``pipeline.calibration_run``."""
+calibrated config it writes are in ``pipeline.calibration_run``. The declared second stage on
+the study's training split of pairs (coro fit-pairs) is ``pipeline.pair_fit``."""
 
 from __future__ import annotations
 
@@ -11,9 +12,17 @@ from coroboree.method.calibration import Evaluation
 from coroboree.pipeline import calibration_run
 from coroboree.pipeline.calibration_run import CalibrationResult
 from coroboree.pipeline.jobs import SILENT, Progress
+from coroboree.pipeline.pair_fit import PairFitResult
 from coroboree.store.store import Store
 
-__all__ = ["CalibrationResult", "calibration_target", "check_calibration", "run_calibrate"]
+__all__ = [
+    "CalibrationResult",
+    "PairFitResult",
+    "calibration_target",
+    "check_calibration",
+    "run_calibrate",
+    "run_pair_fit",
+]
 
 
 def calibration_target(cfg: ExperimentConfig, config_path: Path, write: Path | None) -> Path:
@@ -43,3 +52,25 @@ def check_calibration(
     study = calibration_run.study_targets(cfg, store)
     res = record_free(cfg, store, "legacy", progress)
     return calibration_run.check_targets(store, study, res.free)
+
+
+def run_pair_fit(
+    cfg: ExperimentConfig,
+    store: Store,
+    config_path: Path,
+    write: Path | None = None,
+    progress: Progress = SILENT,
+) -> tuple[PairFitResult, Path]:
+    """``coro fit-pairs``: fit ``[pair_fit]``'s parameters on the study's training split of
+    Γ = 10 pairs (``pipeline.pair_fit``), then write the best bodies to ``write`` (default:
+    the file CONFIG's ``bodies_from`` names, beside CONFIG), never over ``pair_fit.start``."""
+    from coroboree.errors import CoroError
+    from coroboree.pipeline import pair_fit
+
+    if not cfg.pair_fit.start:
+        raise CoroError(f"{config_path}: [pair_fit] start names no first-stage bodies file")
+    target = calibration_run.calibration_target(cfg, config_path, write)
+    if Path(target).resolve() == Path(cfg.pair_fit.start).resolve():
+        raise CoroError(f"{target}: is pair_fit.start; the fit writes its bodies elsewhere")
+    result = pair_fit.run_pair_fit(cfg, store, progress)
+    return result, pair_fit.write_fitted(Path(target), cfg.name, result.key, result.best)

@@ -107,10 +107,25 @@ class SweepAgreement:
         return {"key": self.key, "config": self.config, "gamma": self.gamma, **self.result}
 
 
-def agreements(store: Store) -> list[SweepAgreement]:
+def agreements(store: Store, split: str = "all") -> list[SweepAgreement]:
     """``coro analyze --against-study``: every sweep of ours over the study's robots against the
-    study's published sweep of the same Γ (both in the store)."""
+    study's published sweep of the same Γ (both in the store); ``split`` "train" or "test":
+    only the pairs whose learner is in that split (``study.pair_split``), on both sides."""
     from coroboree.method.agreement import agreement
+    from coroboree.study.pair_split import SPLITS, learner_split
+
+    if split not in ("all", *SPLITS):
+        raise CoroError(f"--split must be all, train or test, got {split!r}")
+
+    def of_split(t: Any) -> Any:
+        if split == "all":
+            return t
+        try:
+            return t[[learner_split(str(r)) == split for r in t["learner"]]]
+        except ValueError as exc:
+            raise CoroError(
+                f"--split: {exc} (the split is by the index of quad_NN and hex_NN)"
+            ) from None
 
     found, _ = sweeps.read_sweeps(store, skip_unreadable=False)
     published = {
@@ -130,7 +145,8 @@ def agreements(store: Store) -> list[SweepAgreement]:
         if study is None or not set(table["teacher"]) <= set(study["teacher"]):
             continue
         config = str(rec.done.get("info", {}).get("config", ""))
-        out.append(SweepAgreement(rec.key, config, gamma, agreement(table, study)))
+        result = agreement(of_split(table), of_split(study))
+        out.append(SweepAgreement(rec.key, config, gamma, result))
     if not out:
         raise CoroError(
             f"no sweep of ours over the study's robots at a Γ the study published in {store.root}"

@@ -5,7 +5,7 @@ out of range is a ConfigError naming the key (``protocol.gammas``), raised befor
 runs. ``configs/quick.toml`` and ``configs/paper.toml`` are the two shipped experiments.
 
 - ``sections``: ``[runner]``, ``[robots]``, ``[protocol]``;
-- ``calibration``: ``[calibration]``; ``culture``: ``[chain]``, ``[society]``;
+- ``calibration``: ``[calibration]``; ``pair_fit``: ``[pair_fit]``; ``culture``: ``[chain]``, ``[society]``;
 - ``[evolution]`` and ``[filter_evolution]`` are the algorithm's own settings
   (``coroboree.method.evolution.settings``), re-exported here;
 - ``experiment``: :class:`ExperimentConfig`, every section together;
@@ -25,6 +25,7 @@ from coroboree.config.loading import (
     packaged_configs,
     resolve_config,
 )
+from coroboree.config.pair_fit import PairFitConfig
 from coroboree.config.sections import (
     BACKENDS,
     ROBOT_SOURCES,
@@ -48,6 +49,7 @@ __all__ = [
     "EvolutionConfig",
     "ExperimentConfig",
     "FilterEvolutionConfig",
+    "PairFitConfig",
     "ProtocolConfig",
     "RobotsConfig",
     "RunnerConfig",

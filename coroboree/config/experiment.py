@@ -8,6 +8,7 @@ from typing import Any
 
 from coroboree.config.calibration import CalibrationConfig
 from coroboree.config.culture import ChainConfig, SocietyConfig
+from coroboree.config.pair_fit import PairFitConfig
 from coroboree.config.sections import ProtocolConfig, RobotsConfig, RunnerConfig
 from coroboree.errors import check_setting
 from coroboree.method.evolution.settings import EvolutionConfig, FilterEvolutionConfig
@@ -29,6 +30,7 @@ class ExperimentConfig:
     teacher_bodies_from: str = ""
     teacher_bodies: dict[str, dict[str, Any]] = field(default_factory=dict)
     calibration: CalibrationConfig = field(default_factory=CalibrationConfig)
+    pair_fit: PairFitConfig = field(default_factory=PairFitConfig)
     chain: ChainConfig = field(default_factory=ChainConfig)
     society: SocietyConfig = field(default_factory=SocietyConfig)
     runner: RunnerConfig = field(default_factory=RunnerConfig)

@@ -86,9 +86,9 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-# The config keys that name a folder: a relative value is read from the config file's folder
+# The config keys that name a folder or file: a relative value is read from the config file's folder
 # (not the working directory), so a config means the same from anywhere.
-PATH_KEYS = (("store",), ("robots", "legacy_path"))
+PATH_KEYS = (("store",), ("robots", "legacy_path"), ("pair_fit", "start"))
 
 
 def _resolve_paths(data: dict[str, Any], folder: Path) -> None:
@@ -148,6 +148,9 @@ def _read_toml(
             data["teacher_bodies"] = {}
         else:
             data["teacher_bodies"] = _read_toml(source_path, seen).get("bodies", {})
+    fit = data.get("pair_fit")
+    if isinstance(fit, dict) and isinstance(fit.get("start"), str) and fit["start"]:
+        fit["start_bodies"] = _read_toml(Path(fit["start"]), seen).get("bodies", {})
     return data
 
 

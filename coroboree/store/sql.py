@@ -46,6 +46,8 @@ FRIENDLY: dict[tuple[str, str], str] = {
     ("calibrate", "candidates"): "calibration_candidates",
     ("calibrate", "logbook"): "calibration_logbooks",
     ("calibrate", "best"): "calibration_best",
+    ("pair-fit", "candidates"): "pair_fit_candidates",
+    ("pair-fit", "best"): "pair_fit_best",
     ("study-free-runs", "robots"): "study_free_runs",
     ("study-free-runs", "free_target"): "study_free_target",
     ("analysis", "statistics"): "sweep_statistics",

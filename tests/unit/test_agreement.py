@@ -97,3 +97,42 @@ def test_cli_against_study(tmp_path):
     )
     (found,) = __import__("json").loads(r.output)
     assert found["gamma"] == 10.0 and found["study"]["n_robots"] == len(FOUR)
+    r = CliRunner().invoke(
+        app, ["analyze", "--against-study", "--split", "test", "--store", str(store.root)]
+    )
+    assert r.exit_code == 1 and "is not one of the study's robots" in r.output
+
+
+def test_cli_against_study_on_one_split(tmp_path):
+    """``--split``: both sides filtered to the same learners (even or odd index)."""
+    import json
+
+    from coroboree.cli.main import app
+    from typer.testing import CliRunner
+
+    from coroboree.store import schemas
+    from coroboree.store.store import JobSpec, Store
+    from tests.unit.test_report import _rows, write_sweep
+
+    robots = {"quad_00": "quad", "quad_01": "quad", "hex_00": "hex", "hex_01": "hex"}
+    store = Store(tmp_path / "store")
+    published = _rows(10.0, robots, 1)
+    table = schemas.table_from_rows(published, schemas.PAIRS)
+    store.write_job(JobSpec("legacy-pairs", {"gamma": 10.0}), {"pairs": table})
+    write_sweep(store, _rows(10.0, robots, 2))
+    ours_df, study_df = pd.DataFrame(_rows(10.0, robots, 2)), pd.DataFrame(published)
+    for split, learners in (("train", {"quad_00", "hex_00"}), ("test", {"quad_01", "hex_01"})):
+        args = ["analyze", "--against-study", "--json", "--split", split]
+        r = CliRunner().invoke(app, [*args, "--store", str(store.root)])
+        assert r.exit_code == 0, r.output
+        (found,) = json.loads(r.output)
+        for side, df in (("ours", ours_df), ("study", study_df)):
+            expect = side_measures(df[df["learner"].isin(learners)])
+            assert found[side]["sync_success"] == pytest.approx(expect["sync_success"])
+            assert found[side]["median_stability_sync"] == pytest.approx(
+                expect["median_stability_sync"]
+            )
+    r = CliRunner().invoke(
+        app, ["analyze", "--against-study", "--split", "odd", "--store", str(store.root)]
+    )
+    assert r.exit_code == 1 and "--split must be all, train or test" in r.output

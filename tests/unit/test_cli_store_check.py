@@ -38,6 +38,7 @@ COMMANDS: dict[str, tuple[list[str], str]] = {
     "select": (["select", "quick"], "writes"),
     "filter-evolve": (["filter-evolve", "quick"], "writes"),
     "calibrate": (["calibrate", "study"], "writes"),
+    "fit-pairs": (["fit-pairs", "study-7ms-pairs"], "writes"),
     "run": (["run", "quick"], "writes"),
     "status": (["status"], "reads"),
     "status CONFIG": (["status", "quick"], "reports"),

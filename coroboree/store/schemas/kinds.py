@@ -86,6 +86,12 @@ CALIBRATE = JobKind(
     {"candidates": CANDIDATES, "logbook": LOGBOOK, "best": CALIBRATED},
     "one morphology's body and step sensor fitted to the study's free runs",
 )
+PAIR_FIT = JobKind(
+    "pair-fit",
+    1,
+    {"candidates": CANDIDATES, "best": CALIBRATED},
+    "issue 21's second stage: body parameters fitted to the study's training split of pairs",
+)
 # Version 2 of analysis: the finding decomposed, the crossed bootstrap's intervals and the
 # crossed random-effects model (issue 22), with the bootstrap's draws and seed as parameters.
 ANALYSIS = JobKind(
@@ -140,6 +146,7 @@ KINDS: dict[str, JobKind] = {
         PAIR_TRACE_KIND,
         STUDY_FREE_RUNS,
         CALIBRATE,
+        PAIR_FIT,
         ANALYSIS,
         CHAIN,
         SOCIETY_ROUND,
