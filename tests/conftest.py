@@ -59,6 +59,26 @@ def shared_dir() -> Path:
     return data_root()
 
 
+@pytest.fixture
+def files_read(monkeypatch) -> list[Path]:
+    """Every path read through ``Path.read_text`` or ``Path.read_bytes`` while the test runs, in
+    order (what the calibration stages read of the study's data)."""
+    read: list[Path] = []
+    real_text, real_bytes = Path.read_text, Path.read_bytes
+
+    def read_text(self, *a, **k):
+        read.append(self)
+        return real_text(self, *a, **k)
+
+    def read_bytes(self, *a, **k):
+        read.append(self)
+        return real_bytes(self, *a, **k)
+
+    monkeypatch.setattr(Path, "read_text", read_text)
+    monkeypatch.setattr(Path, "read_bytes", read_bytes)
+    return read
+
+
 @pytest.fixture(scope="session")
 def reference_dir() -> Path:
     path = shared_dir() / "reference"

@@ -50,41 +50,53 @@ class CalibrationConfig:
         check_setting(0 < self.sigma <= 1, f"{key}.sigma", "must be in (0, 1]")
         check_setting(self.seconds >= 10.0, f"{key}.seconds", "must be at least 10 s")
         check_setting(self.evaluations >= 1, f"{key}.evaluations", "must be at least 1")
-        for name, w in self.weights.items():
-            check_setting(
-                name in TERMS, f"{key}.weights.{name}", f"unknown term; expected one of {TERMS}"
-            )
-            check_setting(
-                isinstance(w, int | float)
-                and not isinstance(w, bool)
-                and math.isfinite(w)
-                and w >= 0,
-                f"{key}.weights.{name}",
-                "must be a non-negative number",
-            )
+        check_weights(self.weights, TERMS, f"{key}.weights")
         for morph in ("quad", "hex"):
             self.space(morph, f"{key}.{morph}")
 
     def space(self, morphology: str, key: str = "") -> dict[str, tuple[float, float]]:
         """The search space of ``morphology``: parameter → (low, high), checked."""
-        from coroboree.robot.bodies.registry import space_parameter
+        return check_space(
+            morphology, getattr(self, morphology), key or f"calibration.{morphology}"
+        )
 
-        out = {}
-        for name, rng in sorted(getattr(self, morphology).items()):
-            where = f"{key or 'calibration.' + morphology}.{name}"
-            check_setting(
-                isinstance(rng, list | tuple)
-                and len(rng) == 2
-                and all(isinstance(v, int | float) and not isinstance(v, bool) for v in rng)
-                and all(math.isfinite(v) for v in rng)
-                and rng[0] <= rng[1],
-                where,
-                "expected [low, high] with low <= high (equal: the value is fixed)",
-            )
-            try:
-                space_parameter(morphology, name, rng[0])
-                space_parameter(morphology, name, rng[1])
-            except ConfigError as exc:
-                raise ConfigError(f"{where}: {exc}") from None
-            out[name] = (float(rng[0]), float(rng[1]))
-        return out
+
+def check_weights(weights: dict[str, Any], terms: tuple[str, ...], key: str) -> None:
+    """Loss-term weights: each a known term and a non-negative number (``key``: the table)."""
+    for name, w in weights.items():
+        check_setting(name in terms, f"{key}.{name}", f"unknown term; expected one of {terms}")
+        check_setting(
+            isinstance(w, int | float) and not isinstance(w, bool) and math.isfinite(w) and w >= 0,
+            f"{key}.{name}",
+            "must be a non-negative number",
+        )
+
+
+def check_space(
+    morphology: str, ranges: dict[str, Any], key: str, fixed: bool = True
+) -> dict[str, tuple[float, float]]:
+    """A search space, parameter → [low, high] of a body parameter of ``morphology``, checked
+    (``fixed``: low = high fixes a value; otherwise low < high); ``key``: the table."""
+    from coroboree.robot.bodies.registry import space_parameter
+
+    out = {}
+    for name, rng in sorted(ranges.items()):
+        where = f"{key}.{name}"
+        check_setting(
+            isinstance(rng, list | tuple)
+            and len(rng) == 2
+            and all(isinstance(v, int | float) and not isinstance(v, bool) for v in rng)
+            and all(math.isfinite(v) for v in rng)
+            and (rng[0] <= rng[1] if fixed else rng[0] < rng[1]),
+            where,
+            "expected [low, high] with low <= high (equal: the value is fixed)"
+            if fixed
+            else "expected [low, high] with low < high",
+        )
+        try:
+            space_parameter(morphology, name, rng[0])
+            space_parameter(morphology, name, rng[1])
+        except ConfigError as exc:
+            raise ConfigError(f"{where}: {exc}") from None
+        out[name] = (float(rng[0]), float(rng[1]))
+    return out

@@ -3,11 +3,11 @@ of the step sensors (or any body parameter) on the study's training split of Γ 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from coroboree.errors import ConfigError, check_setting
+from coroboree.config.calibration import check_space, check_weights
+from coroboree.errors import check_setting
 
 
 @dataclass(frozen=True)
@@ -39,41 +39,11 @@ class PairFitConfig:
         check_setting(self.population >= 2, f"{key}.population", "must be at least 2")
         check_setting(self.generations >= 1, f"{key}.generations", "must be at least 1")
         check_setting(0 < self.sigma <= 1, f"{key}.sigma", "must be in (0, 1]")
-        for name, w in self.weights.items():
-            check_setting(
-                name in TERMS, f"{key}.weights.{name}", f"unknown term; expected one of {TERMS}"
-            )
-            check_setting(
-                isinstance(w, int | float)
-                and not isinstance(w, bool)
-                and math.isfinite(w)
-                and w >= 0,
-                f"{key}.weights.{name}",
-                "must be a non-negative number",
-            )
+        check_weights(self.weights, TERMS, f"{key}.weights")
         for morph in ("quad", "hex"):
             self.space(morph, f"{key}.{morph}")
 
     def space(self, morphology: str, key: str = "") -> dict[str, tuple[float, float]]:
         """The search space of ``morphology``: parameter → (low, high), checked."""
-        from coroboree.robot.bodies.registry import space_parameter
-
-        out = {}
-        for name, rng in sorted(getattr(self, morphology).items()):
-            where = f"{key or 'pair_fit.' + morphology}.{name}"
-            check_setting(
-                isinstance(rng, list | tuple)
-                and len(rng) == 2
-                and all(isinstance(v, int | float) and not isinstance(v, bool) for v in rng)
-                and all(math.isfinite(v) for v in rng)
-                and rng[0] < rng[1],
-                where,
-                "expected [low, high] with low < high",
-            )
-            try:
-                space_parameter(morphology, name, rng[0])
-                space_parameter(morphology, name, rng[1])
-            except ConfigError as exc:
-                raise ConfigError(f"{where}: {exc}") from None
-            out[name] = (float(rng[0]), float(rng[1]))
-        return out
+        ranges = getattr(self, morphology)
+        return check_space(morphology, ranges, key or f"pair_fit.{morphology}", fixed=False)

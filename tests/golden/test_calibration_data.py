@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 
 from coroboree import api
@@ -26,20 +24,7 @@ def test_the_study_free_run_measures(legacy_dir):
     assert s.free_period_s["hex_00"] == pytest.approx(0.51)  # cf. BODIES.md
 
 
-def test_the_calibration_reads_only_the_free_run_tables(legacy_dir, tmp_path, monkeypatch):
-    read: list[Path] = []
-    real_text, real_bytes = Path.read_text, Path.read_bytes
-
-    def read_text(self, *a, **k):
-        read.append(self)
-        return real_text(self, *a, **k)
-
-    def read_bytes(self, *a, **k):
-        read.append(self)
-        return real_bytes(self, *a, **k)
-
-    monkeypatch.setattr(Path, "read_text", read_text)
-    monkeypatch.setattr(Path, "read_bytes", read_bytes)
+def test_the_calibration_reads_only_the_free_run_tables(legacy_dir, tmp_path, files_read):
     cfg = ExperimentConfig(
         robots=RobotsConfig(legacy_path=str(legacy_dir)),
         calibration=CalibrationConfig(
@@ -50,7 +35,7 @@ def test_the_calibration_reads_only_the_free_run_tables(legacy_dir, tmp_path, mo
     res = api.run_calibrate(cfg, Store(tmp_path / "store"), morphology="hex")
     ((key, best),) = res.best
     assert best is not None and best["morphology"] == "hex" and best["evaluations"] == 3
-    published = {p.name for p in read if p.parent.name == "paper4_data"}
+    published = {p.name for p in files_read if p.parent.name == "paper4_data"}
     assert published == {f"singlet_adaptthresh4_{s}.txt" for s in CALIBRATION_STEMS}
     for forbidden in ("sync", "learn", "feedback"):
         assert not any(forbidden in name for name in published)

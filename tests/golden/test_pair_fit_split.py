@@ -94,22 +94,9 @@ def _tiny_fit(tmp_path: Path, legacy: Path, name: str):
     return api.run_pair_fit(cfg, Store(tmp_path / f"{name}-store"), cfg_path)
 
 
-def test_the_fit_reads_no_test_split_value(legacy_dir, tmp_path, monkeypatch):
-    read: list[Path] = []
-    real_text, real_bytes = Path.read_text, Path.read_bytes
-
-    def read_text(self, *a, **k):
-        read.append(self)
-        return real_text(self, *a, **k)
-
-    def read_bytes(self, *a, **k):
-        read.append(self)
-        return real_bytes(self, *a, **k)
-
-    monkeypatch.setattr(Path, "read_text", read_text)
-    monkeypatch.setattr(Path, "read_bytes", read_bytes)
+def test_the_fit_reads_no_test_split_value(legacy_dir, tmp_path, files_read):
     (real, written) = _tiny_fit(tmp_path, legacy_dir, "real")
-    published = {p.name for p in read if p.parent.name == "paper4_data"}
+    published = {p.name for p in files_read if p.parent.name == "paper4_data"}
     allowed = {f"singlet_adaptthresh4_{s}.txt" for s in (*CALIBRATION_STEMS, *PAIR_FIT_STEMS)}
     assert (
         published <= allowed
@@ -123,7 +110,6 @@ def test_the_fit_reads_no_test_split_value(legacy_dir, tmp_path, monkeypatch):
         "feedback_target",
     ):
         assert not any(forbidden in name for name in published)
-    monkeypatch.undo()
 
     noisy = _scrambled_copy(legacy_dir, tmp_path / "legacy-noise", "test", seed=2)
     (again, _) = _tiny_fit(tmp_path, noisy, "noisy")
