@@ -9,7 +9,8 @@ from typing import Any
 from coroboree.api.pairs import PairsResult, run_pairs
 from coroboree.api.study import SweepStats, analyze, import_legacy
 from coroboree.config import ExperimentConfig
-from coroboree.pipeline import evolution_run, plan
+from coroboree.pipeline import evolution_run
+from coroboree.pipeline import stages as config_plan
 from coroboree.pipeline.jobs import SILENT, Progress, RunReport
 from coroboree.store.store import Store
 
@@ -22,7 +23,7 @@ def pipeline_status(
     verify: re-hash every table instead of trusting the store's state record.
     """
     rows = []
-    for stage in plan.stages(cfg, store):
+    for stage in config_plan.config_stages(cfg, store):
         states = store.statuses(stage.specs, verify)
         rows.append(
             {
@@ -40,7 +41,7 @@ def pipeline_status(
 def pipeline_dag(cfg: ExperimentConfig, store: Store) -> list[dict[str, Any]]:
     """The config's stages as a graph: per stage its jobs, their kinds, and how many input
     edges come from each earlier stage (as far as the plan is known)."""
-    stages = plan.stages(cfg, store)
+    stages = config_plan.config_stages(cfg, store)
     where = {spec.key: st.name for st in stages for spec in st.specs}
     rows = []
     for st in stages:

@@ -31,9 +31,11 @@ def collect_garbage(
     """``coro gc``: what the store no longer needs (see ``store.gc``), keeping whatever the
     configs' jobs own; freed only with ``delete``. Returns the plan and the bytes freed."""
     existing_store(store)
-    from coroboree.pipeline import plan  # the simulator's imports, only for gc with configs
+    from coroboree.pipeline import stages  # the simulator's imports, only for gc with configs
 
-    keep = frozenset(s.key for cfg in cfgs for st in plan.stages(cfg, store) for s in st.specs)
+    keep = frozenset(
+        s.key for cfg in cfgs for st in stages.config_stages(cfg, store) for s in st.specs
+    )
     found = plan_gc(store, include_quarantine, keep)
     return found, apply_gc(found) if delete else None
 

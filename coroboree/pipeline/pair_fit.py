@@ -132,6 +132,25 @@ def fit_spec(
     )
 
 
+def fit_stage(cfg: ExperimentConfig, store: Store) -> plan.Stage | None:
+    """The config's pair-fit job as a stage (``coro status``, ``dag``, ``gc``), when it has a
+    ``[pair_fit]`` space; read-only: the study's robots must already be in the store."""
+    if not any(cfg.pair_fit.space(m) for m in MORPHS):
+        return None
+    robots = robots_in_store(store, LEGACY_KIND)
+    if cfg.pair_fit.robots:
+        wanted = [r.strip() for r in cfg.pair_fit.robots.split(",") if r.strip()]
+        by_id = {r.robot_id: r for r in robots}
+        robots = [by_id[r] for r in wanted if r in by_id] if set(wanted) <= set(by_id) else []
+    if not robots:
+        return plan.Stage("pair-fit", (), "known once the study's robots are imported")
+    folder = cfg.robots.legacy_folder()
+    if not folder.is_dir():
+        return plan.Stage("pair-fit", (), f"known once the study's data is found ({folder})")
+    split = load_pair_split(folder, "train")
+    return plan.Stage("pair-fit", (fit_spec(cfg, fit_space(cfg), robots, split),))
+
+
 @dataclass(frozen=True)
 class Scored:
     """One candidate's score: loss, weighted terms, our and the study's measures."""

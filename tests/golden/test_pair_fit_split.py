@@ -91,7 +91,13 @@ def _tiny_fit(tmp_path: Path, legacy: Path, name: str):
         'robots = "quad_00,quad_01,quad_02,hex_00,hex_01"\npopulation = 2\ngenerations = 1\n'
     )
     cfg = load_config(cfg_path, bodies_optional=True)
-    return api.run_pair_fit(cfg, Store(tmp_path / f"{name}-store"), cfg_path)
+    store = Store(tmp_path / f"{name}-store")
+    result = api.run_pair_fit(cfg, store, cfg_path)
+    # coro status CONFIG shows the fit as a stage after the calibration's
+    rows = {r["stage"]: r for r in api.pipeline_status(cfg, store)}
+    assert (rows["pair-fit"]["jobs"], rows["pair-fit"]["done"]) == (1, 1)
+    assert list(rows).index("pair-fit") == list(rows).index("calibrate") + 1
+    return result
 
 
 def test_the_fit_reads_no_test_split_value(legacy_dir, tmp_path, files_read):

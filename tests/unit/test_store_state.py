@@ -134,11 +134,12 @@ def test_verify_from_the_command_line(tmp_path):
 
 def test_pipeline_status_verify(tmp_path, monkeypatch):
     from coroboree import api
-    from coroboree.pipeline import plan
+    from coroboree.pipeline import plan, stages
 
     st = Store(tmp_path)
     _hide_corruption(st, st.write_job(SPEC, {"t": _table()}))
-    monkeypatch.setattr(plan, "stages", lambda cfg, store: [plan.Stage("demo", (SPEC,))])
+    demo = [plan.Stage("demo", (SPEC,))]
+    monkeypatch.setattr(stages, "config_stages", lambda cfg, store: demo)
     (row,) = api.pipeline_status(None, Store(tmp_path))
     assert (row["done"], row["corrupt"]) == (1, 0)
     (row,) = api.pipeline_status(None, Store(tmp_path), verify=True)
