@@ -93,6 +93,12 @@ class RobotRun:
     events_lpf_own: np.ndarray
 
 
+def wrong_side(draggers: set[str], study_draggers: set[str], robots: set[str]) -> int:
+    """Robots of ``robots`` on the wrong side of the study's dragger rule: a study dragger that
+    steps here or a study walker that drags (``draggers``: ours)."""
+    return len((draggers ^ study_draggers) & robots)
+
+
 def spearman(a: list[float], b: list[float]) -> float:
     """Spearman's ρ, 0 when either side is constant or too short."""
     if len(a) < 3 or np.ptp(a) == 0 or np.ptp(b) == 0:
@@ -182,7 +188,7 @@ def evaluate(
         "shape": 0.0,
     }
     if "dragger_set" in weights:
-        raw["dragger_set"] = float(missed + extra)
+        raw["dragger_set"] = float(wrong_side(our_draggers, draggers, set(ids)))
     targets: dict[str, Any] = {
         "input_spearman": rho,
         "input_median_ours": med_ours,

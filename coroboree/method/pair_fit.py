@@ -13,6 +13,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
+from coroboree.method.calibration import wrong_side
+
 #: measure → tolerance (fractions for the successes, stability units otherwise).
 TOLERANCES = {
     "sync_success": 0.03,
@@ -26,11 +28,7 @@ TOLERANCES = {
 MISSING = 100.0
 DEFAULT_WEIGHTS = {**dict.fromkeys(TOLERANCES, 1.0), "dragger_set": 4.0}
 TERMS = tuple(DEFAULT_WEIGHTS)
-
-
-def wrong_side(draggers: set[str], study_draggers: set[str], robots: set[str]) -> int:
-    """Robots of ``robots`` on the wrong side of the study's dragger rule."""
-    return len((draggers ^ study_draggers) & robots)
+__all__ = ["DEFAULT_WEIGHTS", "MISSING", "TERMS", "TOLERANCES", "pair_fit_loss", "wrong_side"]
 
 
 def pair_fit_loss(

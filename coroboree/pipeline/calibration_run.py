@@ -97,6 +97,12 @@ def write_calibrated(
             for s in chain
         ),
     ]
+    return write_bodies(path, overrides, header)
+
+
+def write_bodies(path: Path, overrides: dict[str, dict[str, Any]], header: list[str]) -> Path:
+    """Write a ``[bodies]`` config fragment (``calibrated_toml``) to ``path`` atomically: a temp
+    file beside it, then renamed."""
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(calibrated_toml(overrides, header))
     tmp.replace(path)

@@ -93,15 +93,20 @@ def fit_robots(cfg: ExperimentConfig, store: Store) -> list[Robot]:
 
     Only their genotypes are imported (``import_robots``), never the study's pair tables."""
     import_robots(cfg.robots.legacy_folder(), store)
-    robots = robots_in_store(store, LEGACY_KIND)
-    if not cfg.pair_fit.robots:
-        return robots
-    wanted = [r.strip() for r in cfg.pair_fit.robots.split(",") if r.strip()]
-    by_id = {r.robot_id: r for r in robots}
-    unknown = [r for r in wanted if r not in by_id]
+    robots, unknown = _named(cfg, robots_in_store(store, LEGACY_KIND))
     if unknown:
         raise CoroError(f"pair_fit.robots: {', '.join(unknown)} not among the study's robots")
-    return [by_id[r] for r in wanted]
+    return robots
+
+
+def _named(cfg: ExperimentConfig, robots: list[Robot]) -> tuple[list[Robot], list[str]]:
+    """Of the study's ``robots``, those ``pair_fit.robots`` names (all when it names none), and
+    the names that are none of them."""
+    if not cfg.pair_fit.robots:
+        return robots, []
+    wanted = [r.strip() for r in cfg.pair_fit.robots.split(",") if r.strip()]
+    by_id = {r.robot_id: r for r in robots}
+    return [by_id[r] for r in wanted if r in by_id], [r for r in wanted if r not in by_id]
 
 
 def fit_spec(
@@ -137,12 +142,8 @@ def fit_stage(cfg: ExperimentConfig, store: Store) -> plan.Stage | None:
     ``[pair_fit]`` space; read-only: the study's robots must already be in the store."""
     if not any(cfg.pair_fit.space(m) for m in MORPHS):
         return None
-    robots = robots_in_store(store, LEGACY_KIND)
-    if cfg.pair_fit.robots:
-        wanted = [r.strip() for r in cfg.pair_fit.robots.split(",") if r.strip()]
-        by_id = {r.robot_id: r for r in robots}
-        robots = [by_id[r] for r in wanted if r in by_id] if set(wanted) <= set(by_id) else []
-    if not robots:
+    robots, unknown = _named(cfg, robots_in_store(store, LEGACY_KIND))
+    if not robots or unknown:
         return plan.Stage("pair-fit", (), "known once the study's robots are imported")
     folder = cfg.robots.legacy_folder()
     if not folder.is_dir():
@@ -313,7 +314,7 @@ def run_pair_fit(cfg: ExperimentConfig, store: Store, progress: Progress = SILEN
 def write_fitted(path: Path, config: str, key: str, bodies: dict[str, dict[str, Any]]) -> Path:
     """Write the fitted bodies as a config fragment to ``path`` atomically, its header naming
     ``config`` and the pair-fit job."""
-    from coroboree.pipeline.calibration_run import calibrated_toml
+    from coroboree.pipeline.calibration_run import write_bodies
 
     header = [
         f"Bodies fitted by 'coro fit-pairs' from {config}: the first stage's bodies with the",
@@ -321,7 +322,4 @@ def write_fitted(path: Path, config: str, key: str, bodies: dict[str, dict[str, 
         "(quad_00, quad_02, …, hex_00, hex_02, …); the test split was not read.",
         f"Job (coro why KEY): pair-fit {key}",
     ]
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(calibrated_toml(bodies, header))
-    tmp.replace(path)
-    return path
+    return write_bodies(path, bodies, header)
