@@ -36,17 +36,19 @@ def searched(space: dict[str, tuple[float, float]]) -> dict[str, tuple[float, fl
 
 def start_point(morphology: str, space: dict[str, tuple[float, float]]) -> np.ndarray:
     """The default body's values in the unit cube of the searched space (clipped into it)."""
-    flat = _flat(params_dict(body_params(morphology)))
+    flat = flat_params(params_dict(body_params(morphology)))
     x = [(flat[name] - lo) / (hi - lo) for name, (lo, hi) in searched(space).items()]
     return np.clip(np.array(x, dtype=np.float64), 0.0, 1.0)
 
 
-def _flat(d: dict[str, Any], prefix: str = "") -> dict[str, float]:
+def flat_params(d: dict[str, Any], prefix: str = "") -> dict[str, float]:
+    """The numbers of a ``params_dict`` under dotted names (``sensor.debounce``, ``solref.0``),
+    as the calibration's ranges name them."""
     out: dict[str, float] = {}
     for k, v in d.items():
         name = f"{prefix}{k}"
         if isinstance(v, dict):
-            out |= _flat(v, name + ".")
+            out |= flat_params(v, name + ".")
         elif isinstance(v, list):
             out |= {f"{name}.{i}": float(x) for i, x in enumerate(v)}
         elif isinstance(v, int | float) and not isinstance(v, bool):

@@ -29,7 +29,7 @@ from coroboree.errors import CoroError
 from coroboree.method import pair_fit as method
 from coroboree.method.agreement import side_measures
 from coroboree.pipeline import plan
-from coroboree.pipeline.calibration_problem import _flat
+from coroboree.pipeline.calibration_problem import flat_params
 from coroboree.pipeline.freerun import compute_free, free_runs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, run_jobs
 from coroboree.pipeline.legacy_import import import_robots
@@ -55,7 +55,7 @@ class Space:
 
     def start(self, bodies: dict[str, dict[str, Any]]) -> np.ndarray:
         """The start bodies' values in the unit cube (clipped into it)."""
-        flat = {m: _flat(params_dict(body_params(m, bodies.get(m)))) for m in MORPHS}
+        flat = {m: flat_params(params_dict(body_params(m, bodies.get(m)))) for m in MORPHS}
         x = [(flat[m][name] - lo) / (hi - lo) for m, name, lo, hi in self.dims]
         return np.clip(np.array(x, dtype=np.float64), 0.0, 1.0)
 
