@@ -71,6 +71,10 @@ def agreement(ours: pd.DataFrame, study: pd.DataFrame) -> dict[str, Any]:
     keys = ["teacher", "learner"]
     both = kept_pairs(ours).merge(kept_pairs(study), on=keys, suffixes=("_ours", "_study"))
     out: dict[str, Any] = {"ours": side_measures(ours), "study": side_measures(study)}
+    # a robot that drags in our free runs is in none of our pairs: name the study's walkers
+    # that our sweep lacks (a sweep of a subset of the robots lacks the rest too)
+    ran = set(ours["teacher"]) | set(ours["learner"])
+    out["study_walkers_missing"] = sorted(set(kept_robots(study)) - ran)
     for column, _ in PAIR_SPEARMAN:
         out[f"spearman_{column}"] = _rho(both[f"{column}_ours"], both[f"{column}_study"])
     medians = both.groupby("teacher")[["learn_stability_ours", "learn_stability_study"]].median()
@@ -96,6 +100,9 @@ def agreement_lines(result: dict[str, Any]) -> list[str]:
         lines.append(f"{label:56s} {fmt(key, ours):>9s} {fmt(key, study):>9s}")
     lines.append(f"{'draggers':56s} {','.join(result['ours']['draggers']) or '–'}")
     lines.append(f"{'':56s} study: {','.join(result['study']['draggers']) or '–'}")
+    if result.get("study_walkers_missing"):
+        missing = ",".join(result["study_walkers_missing"])
+        lines.append(f"{'study walkers not in our sweep':56s} {missing}")
     rows = [
         *PAIR_SPEARMAN,
         ("teacher_learned_stability", "Spearman per teacher: median learned stability"),

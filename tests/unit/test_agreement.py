@@ -48,6 +48,21 @@ def test_a_sweep_agrees_perfectly_with_itself():
     assert a["spearman_teacher_learned_stability"][1] == 11  # the dragger is out on both sides
 
 
+def test_the_study_walkers_a_sweep_lacks_are_named():
+    # a robot that drags in our free runs teaches and learns in none of our pairs
+    s = sweep(3, dragger="hex_05")
+    ours = s[(s["teacher"] != "hex_02") & (s["learner"] != "hex_02")]
+    a = agreement(ours, s)
+    assert a["study_walkers_missing"] == ["hex_02"]
+    assert any(
+        line.startswith("study walkers not in our sweep") and line.endswith("hex_02")
+        for line in agreement_lines(a)
+    )
+    full = agreement(s, s)
+    assert full["study_walkers_missing"] == []
+    assert not any(line.startswith("study walkers") for line in agreement_lines(full))
+
+
 def test_side_measures_follow_their_definitions():
     s = sweep(2)
     m = side_measures(s)
