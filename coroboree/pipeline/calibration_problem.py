@@ -36,7 +36,7 @@ def searched(space: dict[str, tuple[float, float]]) -> dict[str, tuple[float, fl
 
 def start_point(morphology: str, space: dict[str, tuple[float, float]]) -> np.ndarray:
     """The default body's values in the unit cube of the searched space (clipped into it)."""
-    flat = flat_params(params_dict(body_params(morphology)))
+    flat = flat_params(params_dict(body_params(morphology), neutral=True))
     x = [(flat[name] - lo) / (hi - lo) for name, (lo, hi) in searched(space).items()]
     return np.clip(np.array(x, dtype=np.float64), 0.0, 1.0)
 

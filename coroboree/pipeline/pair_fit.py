@@ -55,7 +55,9 @@ class Space:
 
     def start(self, bodies: dict[str, dict[str, Any]]) -> np.ndarray:
         """The start bodies' values in the unit cube (clipped into it)."""
-        flat = {m: flat_params(params_dict(body_params(m, bodies.get(m)))) for m in MORPHS}
+        flat = {
+            m: flat_params(params_dict(body_params(m, bodies.get(m)), neutral=True)) for m in MORPHS
+        }
         x = [(flat[m][name] - lo) / (hi - lo) for m, name, lo, hi in self.dims]
         return np.clip(np.array(x, dtype=np.float64), 0.0, 1.0)
 

@@ -202,6 +202,27 @@ def test_collision_feet_keeps_only_feet_and_torso_on_the_floor(morph):
         body_params("hex", {"collision": "legs"})
 
 
+@pytest.mark.parametrize("morph", ["quad", "hex"])
+def test_a_torque_limit_caps_every_servo(morph):
+    free = MujocoBody(morph, body_params(morph))
+    capped = MujocoBody(morph, body_params(morph, {"torque_limit": 0.2}))
+    assert not free.model.actuator_forcelimited.any()
+    assert capped.model.actuator_forcelimited.all()
+    assert np.allclose(capped.model.actuator_forcerange, [-0.2, 0.2])
+    torques = {}
+    for name, body in (("free", free), ("capped", capped)):
+        body.reset()
+        peak = 0.0
+        for t in range(60):  # full-range targets, swapped every 10 frames
+            body.set_targets(np.full(body.model.nu, 0.4 if (t // 10) % 2 else -0.4))
+            body.advance()
+            peak = max(peak, float(np.abs(body.data.actuator_force).max()))
+        torques[name] = peak
+    assert torques["capped"] <= 0.2 + 1e-9 < torques["free"]
+    with pytest.raises(ConfigError, match=f"bodies.{morph}.torque_limit"):
+        body_params(morph, {"torque_limit": -1.0})
+
+
 def test_a_neutral_new_field_stays_out_of_job_keys():
     from coroboree.robot.bodies.registry import KEY_NEUTRAL, body_from_key, params_dict
 
@@ -209,6 +230,11 @@ def test_a_neutral_new_field_stays_out_of_job_keys():
         default = body_params(morph)
         assert default.collision == KEY_NEUTRAL["collision"]
         assert "collision" not in params_dict(default)  # keys from before the field exist
+        assert default.torque_limit == KEY_NEUTRAL["torque_limit"]
+        assert "torque_limit" not in params_dict(default)
+        capped = body_params(morph, {"torque_limit": 1.5})
+        assert params_dict(capped)["torque_limit"] == 1.5
+        assert body_from_key(morph, params_dict(capped)) == capped
         feet = body_params(morph, {"collision": "feet", "timestep": 0.0075})
         assert params_dict(feet)["collision"] == "feet"
         assert body_from_key(morph, params_dict(feet)) == feet

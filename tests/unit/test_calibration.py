@@ -100,6 +100,14 @@ def test_the_search_space_decodes_to_body_overrides():
         overrides_from("hex", {"sensor.sampling": 1.0})
 
 
+def test_a_field_left_out_of_job_keys_can_be_searched():
+    # torque_limit 0 (no cap) is left out of job keys; the search still starts from it
+    space = {"torque_limit": (0.0, 8.0), "kp": (8.0, 16.0)}
+    np.testing.assert_allclose(start_point("hex", space), [0.0, 0.5])  # no cap, kp 12
+    body = body_params("hex", decode("hex", space, np.array([0.25, 0.5])))
+    assert body.torque_limit == 2.0 and body.kp == 12.0
+
+
 def test_the_calibrated_config_reads_back_as_the_same_bodies(tmp_path):
     from coroboree.config import load_config
 

@@ -89,6 +89,8 @@ class HexapodParams:
         collision: what touches the floor: "all" (every geom) or "feet" (only
             the feet and the torso; leg segments pass through it). The legs
             never touch each other in either mode.
+        torque_limit: the largest torque a joint's servo gives, N·m (0: none;
+            then kp alone sets it).
         femur_range, tibia_range: (min, max) angle of the vertical joints,
             rad (targets span zero ± 0.5 rad, zero −0.135 … 0.135).
         coxa_range: (min, max) coxa angle, rad (targets ±0.3).
@@ -124,6 +126,7 @@ class HexapodParams:
     solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
     sensor: StepSensor = StepSensor()
     collision: str = "all"
+    torque_limit: float = 0.0
 
     @property
     def initial_height(self) -> float:
@@ -185,7 +188,10 @@ def build_hexapod(params: HexapodParams = HexapodParams()) -> str:  # noqa: B008
         p.torso_mass,
         legs,
         position_actuators(
-            names, (("leg", p.femur_range), ("knee", p.tibia_range), ("coxa", p.coxa_range)), p.kp
+            names,
+            (("leg", p.femur_range), ("knee", p.tibia_range), ("coxa", p.coxa_range)),
+            p.kp,
+            p.torque_limit,
         ),
         touch_sensors(names),
         p.solref,

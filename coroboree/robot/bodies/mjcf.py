@@ -11,11 +11,20 @@ def vec(*values: float) -> str:
 
 
 def position_actuators(
-    legs: Sequence[str], joints: Sequence[tuple[str, tuple[float, float]]], kp: float
+    legs: Sequence[str],
+    joints: Sequence[tuple[str, tuple[float, float]]],
+    kp: float,
+    torque_limit: float = 0.0,
 ) -> str:
-    """One position servo per joint, grouped by joint (all legs of the first joint, then the next…)."""
+    """One position servo per joint, grouped by joint (all legs of the first joint, then the next…);
+    ``torque_limit`` > 0 caps each servo's torque at ± that many N·m (0: no cap)."""
+    cap = (
+        f' forcelimited="true" forcerange="{vec(-torque_limit, torque_limit)}"'
+        if torque_limit > 0
+        else ""
+    )
     return "".join(
-        f'\n    <position name="{leg}_{joint}" joint="{leg}_{joint}" kp="{kp:.6g}" ctrlrange="{vec(*rng)}"/>'
+        f'\n    <position name="{leg}_{joint}" joint="{leg}_{joint}" kp="{kp:.6g}" ctrlrange="{vec(*rng)}"{cap}/>'
         for joint, rng in joints
         for leg in legs
     )

@@ -91,6 +91,8 @@ class QuadrupedParams:
         collision: what touches the floor: "all" (every geom) or "feet" (only
             the feet and the torso; leg segments pass through it). The legs
             never touch each other in either mode.
+        torque_limit: the largest torque a joint's servo gives, N·m (0: none;
+            then kp alone sets it).
         upper_range: (min, max) upper-leg joint angle, rad. Controller
             targets span leg_zero ± 1 rad (leg_zero 0 … 0.5), plus the 0.015
             rad direction offset.
@@ -132,6 +134,7 @@ class QuadrupedParams:
     solimp: tuple[float, float, float, float, float] = (0.9, 0.95, 0.001, 0.5, 2.0)
     sensor: StepSensor = StepSensor()
     collision: str = "all"
+    torque_limit: float = 0.0
 
     @property
     def leg_drop(self) -> float:
@@ -199,7 +202,10 @@ def build_quadruped(params: QuadrupedParams = QuadrupedParams()) -> str:  # noqa
         p.torso_mass,
         legs,
         position_actuators(
-            names, (("upper", p.upper_range), ("knee", p.knee_range), ("hip", p.hip_range)), p.kp
+            names,
+            (("upper", p.upper_range), ("knee", p.knee_range), ("hip", p.hip_range)),
+            p.kp,
+            p.torque_limit,
         ),
         touch_sensors(names),
         p.solref,

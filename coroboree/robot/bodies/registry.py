@@ -82,6 +82,10 @@ def body_params(morphology: str, overrides: Mapping[str, Any] | None = None) -> 
         raise ConfigError(
             f"bodies.{morphology}: solref's time constant must be positive and solimp's first two values in (0, 1)"
         )
+    if params.torque_limit < 0:
+        raise ConfigError(
+            f"bodies.{morphology}.torque_limit: must be 0 (none) or a positive torque, N·m"
+        )
     if params.collision not in COLLISION_MODES:
         raise ConfigError(
             f"bodies.{morphology}.collision: expected one of {', '.join(COLLISION_MODES)}, got {params.collision!r}"
@@ -92,12 +96,13 @@ def body_params(morphology: str, overrides: Mapping[str, Any] | None = None) -> 
 #: Body fields added after job keys first held body parameters, with the value that
 #: reproduces the bodies from before: at that value a field is left out of the key, so
 #: every result computed before it existed keeps its key (and stays valid).
-KEY_NEUTRAL: dict[str, Any] = {"collision": "all"}
+KEY_NEUTRAL: dict[str, Any] = {"collision": "all", "torque_limit": 0.0}
 
 
-def params_dict(params: Any) -> dict[str, Any]:
+def params_dict(params: Any, neutral: bool = False) -> dict[str, Any]:
     """Plain JSON of body parameters (for job keys); the sensor as a nested table. Fields of
-    ``KEY_NEUTRAL`` at their neutral value are left out."""
+    ``KEY_NEUTRAL`` at their neutral value are left out, unless ``neutral`` (every field: what
+    a search over the fields reads)."""
 
     def plain(v: Any) -> Any:
         if isinstance(v, tuple):
@@ -109,7 +114,7 @@ def params_dict(params: Any) -> dict[str, Any]:
     return {
         k: plain(v)
         for k, v in dataclasses.asdict(params).items()
-        if not (k in KEY_NEUTRAL and v == KEY_NEUTRAL[k])
+        if neutral or not (k in KEY_NEUTRAL and v == KEY_NEUTRAL[k])
     }
 
 
