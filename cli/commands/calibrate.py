@@ -18,7 +18,10 @@ def calibrate(
     config: ConfigArg,
     morphology: Annotated[
         str | None,
-        typer.Option("--morphology", help="quad or hex only (the other keeps its default body)."),
+        typer.Option(
+            "--morphology",
+            help="quad or hex only (the other keeps its default body in the fit; the file written keeps CONFIG's other body).",
+        ),
     ] = None,
     resume: ResumeEvoOpt = False,
     write: Annotated[

@@ -276,7 +276,7 @@ def calibration_chain(
 ) -> list[JobSpec]:
     """The calibrate jobs of a config in order, as far as the store lets them be known.
 
-    only: calibrate just that morphology (the other keeps its default body).
+    only: calibrate just that morphology (the other keeps its default body in the fit).
     """
     c = cfg.calibration
     order = (only,) if only else c.order

@@ -79,15 +79,24 @@ def run_calibrate(
     overrides = cal.calibrated_overrides(store, chain)
     written = None
     if write is not None:
-        written = write_calibrated(Path(write), cfg.name, chain, overrides)
+        # with --morphology the fragment keeps the config's other body, so that writing over
+        # the config's own bodies_from loses nothing it held
+        kept = {m: b for m, b in cfg.bodies.items() if m not in overrides and b}
+        written = write_calibrated(Path(write), cfg.name, chain, overrides, kept)
     return CalibrationResult(tuple(reports), best, overrides, written)
 
 
 def write_calibrated(
-    path: Path, config: str, chain: list[JobSpec], overrides: dict[str, dict[str, Any]]
+    path: Path,
+    config: str,
+    chain: list[JobSpec],
+    overrides: dict[str, dict[str, Any]],
+    kept: dict[str, dict[str, Any]] | None = None,
 ) -> Path:
     """Write the calibrated config fragment to ``path`` atomically (a temp file beside it,
-    then renamed), its header naming ``config`` and the calibrate jobs of ``chain``."""
+    then renamed), its header naming ``config`` and the calibrate jobs of ``chain``; ``kept``:
+    bodies of morphologies not calibrated here, written as they were in ``config``."""
+    kept = kept or {}
     header = [
         f"Calibrated bodies and step sensors: written by 'coro calibrate' from {config}.",
         "Fitted to the study's free-run data only (mean inputs, free periods and heights,",
@@ -96,8 +105,9 @@ def write_calibrated(
             f"  {s.params['morphology']} round {s.params['round']}: calibrate {s.key}"
             for s in chain
         ),
+        *(f"  {m}: not calibrated here, the body {config} had" for m in sorted(kept)),
     ]
-    return write_bodies(path, overrides, header)
+    return write_bodies(path, {**kept, **overrides}, header)
 
 
 def write_bodies(path: Path, overrides: dict[str, dict[str, Any]], header: list[str]) -> Path:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import tomllib
+
 import pytest
 
 from coroboree import api
@@ -31,10 +33,17 @@ def test_the_calibration_reads_only_the_free_run_tables(legacy_dir, tmp_path, fi
             population=2, generations=2, seconds=10.0, hex={"kp": [9.0, 13.0]}
         ),
         runner=RunnerConfig(backend="sequential", workers=1),
+        bodies={"quad": {"kp": 9.5, "sensor": {"debounce": 3}}, "hex": {"kp": 20.0}},
     )
-    res = api.run_calibrate(cfg, Store(tmp_path / "store"), morphology="hex")
+    written = tmp_path / "cal.toml"
+    res = api.run_calibrate(cfg, Store(tmp_path / "store"), morphology="hex", write=written)
     ((key, best),) = res.best
     assert best is not None and best["morphology"] == "hex" and best["evaluations"] == 3
+    # the file keeps the config's quadruped (not calibrated here) and holds the new hexapod
+    bodies = tomllib.loads(written.read_text())["bodies"]
+    assert bodies["quad"] == {"kp": 9.5, "sensor": {"debounce": 3}}
+    assert 9.0 <= bodies["hex"]["kp"] <= 13.0
+    assert "quad: not calibrated here" in written.read_text()
     published = {p.name for p in files_read if p.parent.name == "paper4_data"}
     assert published == {f"singlet_adaptthresh4_{s}.txt" for s in CALIBRATION_STEMS}
     for forbidden in ("sync", "learn", "feedback"):
