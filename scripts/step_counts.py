@@ -24,11 +24,10 @@ import numpy as np
 
 from coroboree.config.loading import load_config
 from coroboree.method.gaits import summarise
-from coroboree.pipeline.freerun import FreeRunSettings, free_spec, job_body, job_robot
+from coroboree.pipeline.freerun import FreeRunSettings, free_episode, free_spec, job_body
 from coroboree.pipeline.robotsets import study_robots
 from coroboree.robot.bodies.base import READINGS
 from coroboree.robot.robot import assemble
-from coroboree.robot.sim.episode import run_episode
 from coroboree.store.store import Store
 from coroboree.study.data import legacy_folder
 from coroboree.study.legacy import load_study_free_runs
@@ -73,20 +72,8 @@ def measure(store: Store, legacy: Path) -> dict:
         cfg = load_config(path)
         for r in robots:
             spec = free_spec(r, FreeRunSettings(), cfg.body(r.morphology))
-            p = dict(spec.params)
-            robot, body_params = job_robot(p), job_body(p)
-            ctl, body = assemble(robot, body_params)
-            traj = run_episode(
-                ctl,
-                body,
-                p["n_frames"],
-                seed=spec.seed("cpg"),
-                drive=p["drive"],
-                direction=p["direction"],
-                ramp_frames=p["ramp_frames"],
-                burn_in=p["burn_in"],
-                label=robot.robot_id,
-            )
+            robot, traj = free_episode(dict(spec.params), spec.seed("cpg"))
+            body_params = job_body(dict(spec.params))
             s = summarise(robot, traj, robot.spec().filter.decay)
             heights = swing_heights(robot, body_params, traj)
             rows[r.robot_id][label] = {

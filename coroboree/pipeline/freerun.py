@@ -70,7 +70,8 @@ def job_body(params: dict[str, Any]) -> Any:
     return body_from_key(params["robot"]["morphology"], params["body"])
 
 
-def _run(params: dict[str, Any], seed: int) -> tuple[Robot, Trajectory]:
+def free_episode(params: dict[str, Any], seed: int) -> tuple[Robot, Trajectory]:
+    """The robot and free trajectory a record-free job's ``params`` describe, run with ``seed``."""
     robot = job_robot(params)
     ctl, body = assemble(robot, job_body(params))
     traj = run_episode(
@@ -91,7 +92,7 @@ def _run(params: dict[str, Any], seed: int) -> tuple[Robot, Trajectory]:
 def compute_free(spec: JobSpec, store: Store | None = None) -> dict[str, pa.Table]:
     """Run the free episode of a record-free job; tables ``summary`` and ``trace``."""
     seed = spec.seed("cpg")
-    robot, traj = _run(dict(spec.params), seed)
+    robot, traj = free_episode(dict(spec.params), seed)
     spec_c = robot.spec()
     decay = spec_c.filter.decay if spec_c.filter is not None else 0.0
     s = summarise(robot, traj, decay)

@@ -317,14 +317,21 @@ def _median(values: list[float | None]) -> float:
     return finite[n // 2] if n % 2 else 0.5 * (finite[n // 2 - 1] + finite[n // 2])
 
 
-def load_study_free_runs(folder: Path) -> StudyFreeRuns:
-    """The study's free-run measures of its 36 robots, reading only ``CALIBRATION_STEMS``."""
-    robots, _ = load_robots(folder)
+def sweep_files(folder: Path, stems: tuple[str, ...]) -> dict[str, Path]:
+    """The files of ``stems`` of the Γ = 10 sweep (``CALIBRATION_SWEEP``) under ``folder``,
+    stem → path; a LegacyDataError names the first one missing."""
     sub = folder / "paper4_data"
-    files = {s: sub / f"singlet_adaptthresh{CALIBRATION_SWEEP}_{s}.txt" for s in CALIBRATION_STEMS}
+    files = {s: sub / f"singlet_adaptthresh{CALIBRATION_SWEEP}_{s}.txt" for s in stems}
     for path in files.values():
         if not path.exists():
             raise LegacyDataError(f"{path}: missing")
+    return files
+
+
+def load_study_free_runs(folder: Path) -> StudyFreeRuns:
+    """The study's free-run measures of its 36 robots, reading only ``CALIBRATION_STEMS``."""
+    robots, _ = load_robots(folder)
+    files = sweep_files(folder, CALIBRATION_STEMS)
     ids = _parse_indlist(files["indlist"], robots)
     n = len(ids)
     mats = {s: _parse_matrix(files[s], n) for s in CALIBRATION_STEMS if s != "indlist"}

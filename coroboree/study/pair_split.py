@@ -15,7 +15,6 @@ from pathlib import Path
 
 import pandas as pd
 
-from coroboree.errors import LegacyDataError
 from coroboree.store.schemas import LEGACY_MEASURES
 from coroboree.study.legacy import (
     CALIBRATION_SWEEP,
@@ -24,6 +23,7 @@ from coroboree.study.legacy import (
     _parse_matrix,
     file_digest,
     load_robots,
+    sweep_files,
 )
 
 SPLITS = ("train", "test")
@@ -74,11 +74,7 @@ def load_pair_split(folder: Path, split: str = "train") -> StudyPairSplit:
     if split not in SPLITS:
         raise ValueError(f"split must be one of {SPLITS}, got {split!r}")
     robots, _ = load_robots(folder)
-    sub = folder / "paper4_data"
-    files = {s: sub / f"singlet_adaptthresh{CALIBRATION_SWEEP}_{s}.txt" for s in PAIR_FIT_STEMS}
-    for path in files.values():
-        if not path.exists():
-            raise LegacyDataError(f"{path}: missing")
+    files = sweep_files(folder, PAIR_FIT_STEMS)
     ids = _parse_indlist(files["indlist"], robots)
     columns = [i for i, r in enumerate(ids) if learner_split(r) == split]
     values: dict[str, list[float | None]] = {"teacher": [], "learner": []}
