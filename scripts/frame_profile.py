@@ -38,7 +38,7 @@ def _frames(s, params, n, tilt):
     for _ in range(n):
         fast.frame(
             s.x, s.y, s.fx, s.fy, *params, 0.1, 0.09, tilt, tilt, 0.5, 1.0, 1.0,
-            s.actions, s.scratch, s.fscratch, True, s.relu_rec, s.fout_rec,
+            s.actions, s.work, True, s.relu_rec, s.fout_rec,
         )  # fmt: skip
 
 

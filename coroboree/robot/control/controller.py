@@ -44,15 +44,14 @@ def initial_state(n_limbs: int, n_filter: int, seed: int) -> tuple[np.ndarray, .
 
 class ControllerState(NamedTuple):
     """The arrays one episode's frames update, in the order the compiled kernel takes them:
-    x, y (m, 3) CPG states; fx, fy (n,) filter states; scratch (m, 15) and fscratch (2, n)
-    work space; relu_rec (2, m, 3) and fout_rec (2, m) per-substep records; actions (3m,)."""
+    x, y (m, 3) CPG states; fx, fy (n,) filter states; work the kernels' working memory
+    (``fast.work_size``); relu_rec (2, m, 3) and fout_rec (2, m) per-substep records; actions (3m,)."""
 
     x: np.ndarray
     y: np.ndarray
     fx: np.ndarray
     fy: np.ndarray
-    scratch: np.ndarray
-    fscratch: np.ndarray
+    work: np.ndarray
     relu_rec: np.ndarray
     fout_rec: np.ndarray
     actions: np.ndarray
@@ -77,15 +76,15 @@ class Controller:
         self.actions = np.zeros(3 * m)
         self.relu_rec = np.zeros((SUBSTEPS, m, 3))
         self.fout_rec = np.zeros((SUBSTEPS, m))
-        self.scratch = np.zeros((m, 15))
-        self.fscratch = np.zeros((2, self.n_filter))
         self.x, self.y, self.fx, self.fy = initial_state(m, self.n_filter, 0)
+        self.work = np.zeros(0)  # the compiled kernels' working memory
         if backend == "numba":
             from coroboree.robot.control import fast
 
             self._fast = fast
             p = self.p
-            self._cpg_args = (p.w, p.bias, p.neuron, p.adj, p.drive)
+            self.work = np.zeros(fast.work_size(m, self.n_filter))
+            self._cpg_args = (p.sizes, p.w, p.bias, p.neuron, p.adj, p.drive)
             self._frame_params = p.kernel_args()
 
     def set_state(self, x: np.ndarray, fx: np.ndarray) -> None:
@@ -149,8 +148,7 @@ class Controller:
                 direction,
                 ramp,
                 self.actions,
-                self.scratch,
-                self.fscratch,
+                self.work,
                 record,
                 self.relu_rec,
                 self.fout_rec,
@@ -182,8 +180,7 @@ class Controller:
             self.y,
             self.fx,
             self.fy,
-            self.scratch,
-            self.fscratch,
+            self.work,
             self.relu_rec,
             self.fout_rec,
             self.actions,

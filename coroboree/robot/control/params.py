@@ -65,9 +65,15 @@ class ControllerArrays:
     f_decay: float
     f_outbias: float
 
+    @property
+    def sizes(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        """m and n as the lengths of two tuples: the compiled kernels' layout (their numba type)."""
+        return tuple(range(self.n_limbs)), tuple(range(self.f_adj.shape[0]))
+
     def kernel_args(self) -> tuple:
         """The parameters in the order the compiled frame kernel takes them."""
         return (
+            self.sizes,
             self.w,
             self.bias,
             self.neuron,

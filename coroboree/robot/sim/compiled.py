@@ -12,8 +12,8 @@ give identical trajectories.
 
 numba's on-disk cache (``cache=True``) checks only the stamp of the file that
 defines a function, not of the kernels it calls: after a change to one of
-those kernels, edit this file too (as the last-frame fix of ``lif_frame``, its learned-stage variants
-and the view-free ``fast.frame`` did), or a checkout with an old ``__pycache__`` keeps running the old kernel
+those kernels, edit this file too (as the last-frame fix of ``lif_frame``, its learned-stage variants,
+the view-free ``fast.frame`` and its one flat working array did), or a checkout with an old ``__pycache__`` keeps running the old kernel
 here, which the equality tests of ``test_bodies.py`` then report.
 """
 
@@ -119,8 +119,7 @@ def _mujoco_episode(
             direction[t],
             ramp,
             s.actions,
-            s.scratch,
-            s.fscratch,
+            s.work,
             True,
             s.relu_rec,
             s.fout_rec,
