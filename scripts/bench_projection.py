@@ -30,7 +30,14 @@ import numpy as np
 
 from coroboree.config import RunnerConfig, load_config
 from coroboree.pipeline.dask_backend import DASK_BACKENDS, dask_batch
-from coroboree.pipeline.scale_model import Overheads, Stage, efficiency, stage_seconds
+from coroboree.pipeline.scale_model import (
+    Chain,
+    Overheads,
+    Stage,
+    chains_seconds,
+    efficiency,
+    stage_seconds,
+)
 
 REPO = Path(__file__).resolve().parents[1]
 WORKERS = (2, 16, 64, 256)
@@ -123,6 +130,47 @@ def stages(samples: dict[str, list[float]]) -> list[Stage]:
     pairs = tuple(samples["pairs"])
     out.append(Stage("pairs (930 per Γ)", len(paper.protocol.gammas), 930, pairs, jobs=True))
     return out
+
+
+def engine_chains(samples: dict[str, list[float]]) -> list[Chain]:
+    """The paper's evolution as the engine runs it: every run side by side, each its
+    generations, then its re-evaluation, then its four filter evolutions side by side."""
+    paper = load_config("paper")
+    evo, filt = paper.evolution, paper.filter_evolution
+    scale = evo.final_evaluations / evo.evaluations
+    out = []
+    for morph in MORPHOLOGIES:
+        loco = tuple(samples[f"locomotion {morph}"])
+        filters = tuple(
+            Chain(
+                f"filter {morph} {i}",
+                filt.generations,
+                filt.population,
+                tuple(samples[f"filters {morph}"]),
+            )
+            for i in range(4)
+        )
+        reeval = Chain(
+            f"re-evaluation {morph}", 1, evo.population, tuple(scale * t for t in loco), filters
+        )
+        out += [
+            Chain(f"locomotion {morph} run {r}", evo.generations, evo.population, loco, (reeval,))
+            for r in range(1, evo.runs + 1)
+        ]
+    return out
+
+
+def engine_seconds(
+    samples: dict[str, list[float]], backend: str, workers: int, costs: Overheads
+) -> tuple[float, float, float]:
+    """The paper's study on the engine: the evolution's chains side by side, then every Γ's
+    pairs from one pool (one batch: the free runs end before any pair is known). Returns the
+    evolution's and the pairs' wall seconds and the evolution's busy share."""
+    paper = load_config("paper")
+    evolution, share = chains_seconds(engine_chains(samples), workers, costs)
+    n = 930 * len(paper.protocol.gammas)
+    pairs = batched(Stage("pairs", 1, n, tuple(samples["pairs"]), jobs=True), backend, workers)
+    return evolution, stage_seconds(pairs, workers, costs), share
 
 
 def batched(stage: Stage, backend: str, workers: int) -> Stage:
@@ -426,16 +474,24 @@ def main(argv: list[str] | None = None) -> int:
             here = [batched(s, backend, w) for s in parts]
             secs = {s.name: stage_seconds(s, w, c) for s in here}
             useful = sum(float(np.mean(s.sample)) * s.tasks * s.batches for s in here) / w
+            evolution, pairs, share = engine_seconds(samples, backend, w, c)
             table[backend][str(w)] = {
                 "overheads": vars(c),
                 "hours": {k: v / 3600 for k, v in secs.items()},
                 "efficiency": {s.name: efficiency(s, w, c) for s in here},
                 "total_h": sum(secs.values()) / 3600,
                 "useful_h": useful / 3600,
+                "engine": {
+                    "evolution_h": evolution / 3600,
+                    "pairs_h": pairs / 3600,
+                    "total_h": (evolution + pairs) / 3600,
+                    "evolution_busy_share": share,
+                },
             }
     print(
-        f"\n{'backend':8s} {'workers':>7s} {'total h':>8s} {'no-overhead h':>14s} "
-        f"{'loco gen s (quad/hex)':>22s} {'sweep min':>9s}"
+        f"\n{'backend':8s} {'workers':>7s} {'stage by stage h':>16s} {'engine h':>8s} "
+        f"{'no-overhead h':>14s} {'engine/ideal':>12s} {'loco gen s (quad/hex)':>22s} "
+        f"{'sweep min':>9s}"
     )
     paper = load_config("paper")
     gens = paper.evolution.runs * paper.evolution.generations
@@ -445,9 +501,10 @@ def main(argv: list[str] | None = None) -> int:
             gq = 3600 * h["locomotion quad"] / gens
             gh = 3600 * h["locomotion hex"] / gens
             sweep = 60 * h["pairs (930 per Γ)"] / len(paper.protocol.gammas)
+            eng = row["engine"]["total_h"]
             print(
-                f"{backend:8s} {w:>7s} {row['total_h']:8.1f} {row['useful_h']:14.1f} "
-                f"{gq:10.1f} / {gh:<9.1f} {sweep:9.2f}"
+                f"{backend:8s} {w:>7s} {row['total_h']:16.2f} {eng:8.2f} {row['useful_h']:14.2f} "
+                f"{eng / row['useful_h']:12.2f} {gq:10.1f} / {gh:<9.1f} {sweep:9.2f}"
             )
     checked = check(args.scale, costs)
     print("\nthe model against measured runs of cheap pair jobs on this machine:")

@@ -7,7 +7,7 @@ from typing import Annotated, Any
 
 import typer
 from coroboree.cli.app import ConfigArg, Options, command
-from coroboree.cli.output import echo, pairs_outcome, store_label
+from coroboree.cli.output import echo, free_tables, report_failures, store_label
 from coroboree.cli.progress import TqdmProgress
 
 
@@ -30,7 +30,11 @@ def run(
 
     cfg, st = opts.config(config)
     result = api.run_pipeline(cfg, st, resume, out, TqdmProgress())
-    bad = pairs_outcome(result.pairs, sweep_lines=False)
+    if result.free is not None:
+        free_tables(result.free)
+    bad = False
+    for rep in result.reports():
+        bad |= report_failures(rep, rep.desc)
     for r in result.stats:
         echo(sweep_line(r))
     echo(f"report: {result.report}")

@@ -94,12 +94,14 @@ def sound_pairs(store: Any, res: Any) -> bool:
     ok = not report_failures(res.free.report, "free run")
     echo(f"sounds: {', '.join(f'{h.teacher_id} ({h.spec.key[:12]})' for h in res.sounds)}")
     echo(f"learners: {len(res.learners)} (every robot of the set: foot-draggers only learn)")
+    variants = {s.learned_stage for s in res.sweeps}
     for s in res.sweeps:
         rep = s.report
         ok &= not report_failures(rep, "pair")
         state = f"sound sweep {s.sweep_key[:12]}" if s.sweep_key else "sound sweep incomplete"
+        at = f"Γ={s.gamma:g}" + ("" if variants == {"paper"} else f" {s.learned_stage}")
         echo(
-            f"Γ={s.gamma:g}: {rep.total} pairs, {rep.already_done} already done, {rep.ran} run, "
+            f"{at}: {rep.total} pairs, {rep.already_done} already done, {rep.ran} run, "
             f"{len(rep.failed)} failed; {state}"
         )
         if s.outcomes is not None:

@@ -202,6 +202,3 @@ def learn_here(store: Store, spec: JobSpec, label: str) -> LearnResult:
 
     run = run_pair_here(store, spec, label)
     return LearnResult(run.row, run.traces, run.key)
-
-
-_learn_here = learn_here  # the name api/sound.py used

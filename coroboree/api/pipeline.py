@@ -6,11 +6,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from coroboree.api.pairs import PairsResult, run_pairs
-from coroboree.api.study import SweepStats, analyze, import_legacy
+from coroboree.api.pairs import FreeRunsResult
+from coroboree.api.study import SweepStats, analyze
 from coroboree.config import ExperimentConfig
-from coroboree.pipeline import evolution_run
+from coroboree.errors import CoroError
+from coroboree.method.analysis import FOOT_DRAGGER_INPUT
+from coroboree.pipeline import engine, plan
 from coroboree.pipeline import stages as config_plan
+from coroboree.pipeline.engine import GraphRun
 from coroboree.pipeline.jobs import SILENT, Progress, RunReport
 from coroboree.store.store import Store
 
@@ -33,6 +36,7 @@ def pipeline_status(
                     state: states.count(state) for state in ("done", "missing", "failed", "corrupt")
                 },
                 "note": stage.note,
+                "branch": stage.branch,
             }
         )
     return rows
@@ -58,6 +62,7 @@ def pipeline_dag(cfg: ExperimentConfig, store: Store) -> list[dict[str, Any]]:
                 "inputs": inputs,
                 "done": store.statuses(st.specs).count("done"),
                 "note": st.note,
+                "branch": st.branch,
             }
         )
     return rows
@@ -65,28 +70,23 @@ def pipeline_dag(cfg: ExperimentConfig, store: Store) -> list[dict[str, Any]]:
 
 @dataclass(frozen=True)
 class RunResult:
-    """What ``coro run`` did: one line per stage (already handed to the progress's ``note``),
-    the pairs (free runs, sweeps), the report's path and the sweeps' statistics."""
+    """What ``coro run`` did: the engine's report per stage of the config's graph, the free
+    runs (None for a config whose robots never became known), the report's path and the
+    sweeps' statistics."""
 
-    stages: tuple[str, ...]
-    pairs: PairsResult
+    graph: GraphRun
+    free: FreeRunsResult | None
     report: Path
     stats: list[SweepStats]
 
-    def reports(self) -> tuple[tuple[str, RunReport], ...]:
-        """Every run of parallel jobs whose failures the command reports, in order, each with
-        what its jobs are: ("free run", …), then per Γ ("pair", …) and ("trace", …)."""
-        out = [("free run", self.pairs.free.report)]
-        for s in self.pairs.sweeps:
-            out.append(("pair", s.report))
-            if s.traces is not None:
-                out.append(("trace", s.traces))
-        return tuple(out)
+    def reports(self) -> tuple[RunReport, ...]:
+        """Every stage's report, in the graph's order."""
+        return self.graph.stages
 
     @property
     def ok(self) -> bool:
-        """No job of :meth:`reports` failed (the command's exit code 0)."""
-        return all(rep.ok for _, rep in self.reports())
+        """No job failed (the command's exit code 0)."""
+        return self.graph.ok
 
 
 def run_pipeline(
@@ -96,32 +96,35 @@ def run_pipeline(
     report_dir: Path | None = None,
     progress: Progress = SILENT,
 ) -> RunResult:
-    """evolve → select → filter-evolve → record-free → pairs → analyze → report, skipping done jobs."""
+    """The config's graph (``config_stages``, less its branches) run by the engine, skipping
+    done jobs; then the statistics of every sweep and the report."""
     from coroboree.api.report import build_report
 
-    lines: list[str] = []
-
-    def say(line: str) -> None:
-        lines.append(line)
-        progress.note(line)
-
-    legacy = cfg.robots.legacy_folder()
-    if legacy.is_dir():  # the study's published sweeps, for the report's comparison
-        imp = import_legacy(legacy, store)
-        say(f"import-legacy: {len(imp.written)} written, {len(imp.skipped)} already done")
-    if cfg.robots.source == "evolved":
-        lines += evolution_run.run_evolution_stages(cfg, store, resume, progress)
-    pairs = run_pairs(cfg, store, resume=resume, progress=progress)
-    for s in pairs.sweeps:
-        rep = s.report
-        say(
-            f"pairs Γ={s.gamma:g}: {rep.ran} run, {rep.already_done} already done, {len(rep.failed)} failed"
-        )
-        if s.traces is not None:
-            say(
-                f"traces Γ={s.gamma:g}: {s.traces.total} telling pairs, {s.traces.ran} run, "
-                f"{s.traces.already_done} already done, {len(s.traces.failed)} failed"
+    graph = engine.run_graph(
+        cfg, store, config_plan.config_stages, resume, progress, only=lambda s: not s.branch
+    )
+    for rep in graph.stages:
+        progress.note(stage_line(rep))
+    free = None
+    robots = plan.config_robots(cfg, store)
+    if robots is not None:
+        fr = plan.free_run_plan(cfg, store, robots)
+        report = graph.report("record-free") or RunReport(0, 0, 0, (), (), (), "record-free")
+        free = FreeRunsResult(fr.learners, report, fr.teachers)
+        if fr.complete and len(fr.kept) < 2:
+            raise CoroError(
+                f"fewer than two robots step (mean input > {FOOT_DRAGGER_INPUT}): "
+                f"{len(fr.kept)} of {len(robots)}"
             )
     stats = analyze(store, progress)
     path = build_report(store, report_dir or Path("report") / cfg.name, progress)
-    return RunResult(tuple(lines), pairs, path, stats)
+    return RunResult(graph, free, path, stats)
+
+
+def stage_line(rep: RunReport) -> str:
+    """One stage of a run: its jobs, how many ran, were done already, failed."""
+    failed = len(rep.failed) + len(rep.skipped_failed)
+    return (
+        f"{rep.desc}: {rep.total} jobs, {rep.ran} run, {rep.already_done} already done, "
+        f"{failed} failed"
+    )

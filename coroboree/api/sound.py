@@ -104,10 +104,12 @@ class SoundSweepResult:
     report: RunReport
     sweep_key: str | None
     outcomes: pd.DataFrame | None = None
+    learned_stage: str = "paper"
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "gamma": self.gamma,
+            "learned_stage": self.learned_stage,
             "sweep_key": self.sweep_key,
             "report": _report_dict(self.report),
         }
@@ -165,14 +167,15 @@ def run_sound_pairs(
     info = {"config": cfg.name, "robots": source or cfg.robots.source}
     out = []
     for gamma in gammas:
-        run = sound.run_sound_sweep(
-            cfg, store, heard, learners, free.free.keys, gamma, info, resume, progress
-        )
-        if run.record is None:
-            out.append(SoundSweepResult(gamma, run.report, None))
-            continue
-        outcomes = sound.sound_outcomes(*sound.load_sound_sweep(store, run.record))
-        out.append(SoundSweepResult(gamma, run.report, run.record.key, outcomes))
+        for variant in cfg.protocol.learned_stages:
+            run = sound.run_sound_sweep(
+                cfg, store, heard, learners, free.free.keys, gamma, info, resume, progress, variant
+            )
+            if run.record is None:
+                out.append(SoundSweepResult(gamma, run.report, None, None, variant))
+                continue
+            outcomes = sound.sound_outcomes(*sound.load_sound_sweep(store, run.record))
+            out.append(SoundSweepResult(gamma, run.report, run.record.key, outcomes, variant))
     return SoundPairsResult(tuple(heard), free, tuple(learners), tuple(out))
 
 

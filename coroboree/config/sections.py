@@ -110,12 +110,15 @@ class RobotsConfig:
     """Which robots learn from each other: "evolved" (this config's evolution), "legacy" (the
     study's 36) or "study" (the study's 31: the 36 less the study's own foot-draggers).
 
-    ``legacy_path``: the study's data folder; empty means ``legacy/`` under the data root
-    (``$CORO_SHARED``, :mod:`coroboree.study.data`). A relative path in a TOML file is read
-    from that file's folder."""
+    ``ids``: a subset of the source's robots by id (empty: all of them), so that a config
+    describes a sweep of a few robots as ``coro pairs --robots`` runs it. ``legacy_path``: the
+    study's data folder; empty means ``legacy/`` under the data root (``$CORO_SHARED``,
+    :mod:`coroboree.study.data`). A relative path in a TOML file is read from that file's
+    folder."""
 
     source: str = "evolved"
     legacy_path: str = ""
+    ids: tuple[str, ...] = ()
 
     def legacy_folder(self) -> Path:
         """The study's data folder this config reads."""
@@ -129,6 +132,9 @@ class RobotsConfig:
             f"{key}.source",
             f"expected one of {ROBOT_SOURCES}, got {self.source!r}",
         )
+        check_setting(not self.ids or len(self.ids) >= 2, f"{key}.ids", "name at least two robots")
+        twice = sorted({i for i in self.ids if self.ids.count(i) > 1})
+        check_setting(not twice, f"{key}.ids", f"names {', '.join(twice)} twice")
 
 
 @dataclass(frozen=True)

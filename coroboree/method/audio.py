@@ -37,7 +37,6 @@ FOOT_PITCHES_HZ = (440.0, 660.0, 990.0, 1485.0, 2227.5, 3341.25)  # a fifth apar
 HIT_SECONDS = 0.05  # length of one percussive hit
 HIT_DECAY_SECONDS = 0.004  # its exponential decay (−87 dB at its end: no click when it stops)
 PAD_SECONDS = 0.05  # silence put before a sound so that an onset at 0 s is found
-LENGTH_RULES = ("loop", "cut", "exact")
 
 
 @dataclass(frozen=True)

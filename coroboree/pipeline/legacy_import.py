@@ -7,9 +7,12 @@ before any is written, so a failure leaves the store as it was.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import pyarrow as pa
 
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store, job_spec
@@ -82,32 +85,68 @@ def legacy_pairs_spec(sweep: LegacySweep, robots_key: str) -> JobSpec:
     )
 
 
-def import_legacy(path: Path, store: Store) -> ImportResult:
-    """Import the study's published robots and pair sweeps; does no work when already done."""
+@dataclass(frozen=True)
+class ImportJob:
+    """One job of an import: its spec, its table's name and how to build the table."""
+
+    spec: JobSpec
+    table: str
+    build: Callable[[], pa.Table]
+    rows: int  # the table's rows (robots, or pairs)
+
+
+def import_jobs(path: Path) -> list[ImportJob]:
+    """The jobs importing the study's folder ``path``: its robots, then one per sweep (keys
+    from the files' digests, so they are known before anything is written)."""
     robots, digests = load_robots(path)
     sweeps = load_sweeps(path, robots)
     robots_spec = legacy_robots_spec(digests)
-    jobs: list[tuple[JobSpec, Any]] = [
-        (robots_spec, lambda: schemas.table_from_rows(_robot_rows(robots), schemas.ROBOTS))
+    jobs = [
+        ImportJob(
+            robots_spec,
+            "robots",
+            lambda: schemas.table_from_rows(_robot_rows(robots), schemas.ROBOTS),
+            len(robots),
+        )
     ]
     morph = {r.robot_id: r.morphology for r in robots}
-    sweep_keys = []
     for sweep in sweeps:
-        spec = legacy_pairs_spec(sweep, robots_spec.key)
-        sweep_keys.append((sweep.gamma, spec.key))
         jobs.append(
-            (spec, lambda s=sweep: schemas.table_from_rows(_pair_rows(s, morph), schemas.PAIRS))
+            ImportJob(
+                legacy_pairs_spec(sweep, robots_spec.key),
+                "pairs",
+                lambda s=sweep: schemas.table_from_rows(_pair_rows(s, morph), schemas.PAIRS),
+                len(sweep.robot_ids) * (len(sweep.robot_ids) - 1),
+            )
         )
+    return jobs
+
+
+def import_specs(path: Path) -> list[JobSpec]:
+    """The specs of :func:`import_jobs` (what ``coro status`` lists for an import)."""
+    return [job.spec for job in import_jobs(path)]
+
+
+def compute_import(spec: JobSpec, store: Store, *, path: Path) -> dict[str, pa.Table]:
+    """One import job (``legacy-robots`` or ``legacy-pairs``) from the study's folder ``path``."""
+    for job in import_jobs(path):
+        if job.spec.key == spec.key:
+            return {job.table: job.build()}
+    raise RuntimeError(f"the study's folder {path} no longer gives the job {spec.key[:12]}")
+
+
+def import_legacy(path: Path, store: Store) -> ImportResult:
+    """Import the study's published robots and pair sweeps; does no work when already done."""
+    jobs = import_jobs(path)
     # Build every table before writing any, so a failure leaves the store as it was.
-    todo = [(spec, build) for spec, build in jobs if store.status(spec) != "done"]
-    built = [(spec, build()) for spec, build in todo]
+    built = [(job, job.build()) for job in jobs if store.status(job.spec) != "done"]
     written = []
-    for spec, table in built:
-        name = "robots" if spec.kind == schemas.LEGACY_ROBOTS.name else "pairs"
-        store.write_job(spec, {name: table}, info={"source": str(path)})
-        written.append(spec.key)
-    skipped = tuple(spec.key for spec, _ in jobs if spec.key not in written)
-    return ImportResult(robots_spec.key, len(robots), tuple(sweep_keys), tuple(written), skipped)
+    for job, table in built:
+        store.write_job(job.spec, {job.table: table}, info={"source": str(path)})
+        written.append(job.spec.key)
+    skipped = tuple(job.spec.key for job in jobs if job.spec.key not in written)
+    sweeps = tuple((job.spec.params["gamma"], job.spec.key) for job in jobs[1:])
+    return ImportResult(jobs[0].spec.key, jobs[0].rows, sweeps, tuple(written), skipped)
 
 
 def import_robots(path: Path, store: Store) -> str:

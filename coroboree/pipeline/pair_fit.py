@@ -146,12 +146,16 @@ def fit_stage(cfg: ExperimentConfig, store: Store) -> plan.Stage | None:
         return None
     robots, unknown = _named(cfg, robots_in_store(store, LEGACY_KIND))
     if not robots or unknown:
-        return plan.Stage("pair-fit", (), "known once the study's robots are imported")
+        return plan.Stage(
+            "pair-fit", (), "known once the study's robots are imported", plan.CALIBRATION
+        )
     folder = cfg.robots.legacy_folder()
     if not folder.is_dir():
-        return plan.Stage("pair-fit", (), f"known once the study's data is found ({folder})")
+        note = f"known once the study's data is found ({folder})"
+        return plan.Stage("pair-fit", (), note, plan.CALIBRATION)
     split = load_pair_split(folder, "train")
-    return plan.Stage("pair-fit", (fit_spec(cfg, fit_space(cfg), robots, split),))
+    spec = fit_spec(cfg, fit_space(cfg), robots, split)
+    return plan.Stage("pair-fit", (spec,), branch=plan.CALIBRATION)
 
 
 @dataclass(frozen=True)

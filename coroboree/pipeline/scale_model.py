@@ -117,3 +117,76 @@ def efficiency(stage: Stage, workers: int, costs: Overheads) -> float:
     batches / (workers × wall)."""
     useful = float(np.mean(stage.sample)) * stage.tasks * stage.batches
     return useful / (workers * stage_seconds(stage, workers, costs))
+
+
+# --- the engine: runs side by side on one pool -------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Chain:
+    """One job of the engine as the model sees it: ``batches`` batches one after the other
+    (a run's generations), each of ``tasks`` tasks drawn from ``sample``; when it ends its
+    ``then`` chains start (a run's filter evolutions after its selection)."""
+
+    name: str
+    batches: int
+    tasks: int
+    sample: tuple[float, ...]
+    then: tuple[Chain, ...] = ()
+
+
+def chains_seconds(
+    chains: Sequence[Chain], workers: int, costs: Overheads, seed: int = 0
+) -> tuple[float, float]:
+    """Wall seconds and the workers' busy share when ``chains`` run side by side on one pool
+    (``pipeline.engine``): every chain releases its next batch when its last one ends, all
+    batches' tasks wait in one first-in-first-out queue for the first free worker, each task
+    lengthened by ``costs.per_task_s`` and started no sooner than ``costs.serial_s`` after the
+    one before (the scheduler). An event simulation; task times drawn from each chain's sample
+    (seeded)."""
+    if workers < 1:
+        raise ValueError(f"workers must be at least 1, got {workers}")
+    from collections import deque
+
+    rng = np.random.default_rng(seed)
+    queue: deque[tuple[int, float]] = deque()
+    left: dict[int, int] = {}  # chain index → tasks of its batch not yet done
+    batches: dict[int, int] = {}  # chain index → batches still to release
+    known: list[Chain] = []
+
+    def release(chain_id: int, at: float) -> None:
+        chain = known[chain_id]
+        if batches[chain_id] == 0:
+            for child in chain.then:
+                add(child, at)
+            return
+        batches[chain_id] -= 1
+        draws = rng.choice(np.asarray(chain.sample), chain.tasks)
+        left[chain_id] = chain.tasks
+        queue.extend((chain_id, float(d) + costs.per_task_s) for d in draws)
+
+    def add(chain: Chain, at: float) -> None:
+        known.append(chain)
+        batches[len(known) - 1] = chain.batches
+        release(len(known) - 1, at)
+
+    for chain in chains:
+        add(chain, 0.0)
+    running: list[tuple[float, int, int]] = []
+    now = scheduler = busy = 0.0
+    free, order = workers, 0
+    while queue or running:
+        while free and queue:
+            chain_id, d = queue.popleft()
+            start = max(now, scheduler + costs.serial_s)
+            scheduler = start
+            heapq.heappush(running, (start + d, order, chain_id))
+            busy += d
+            order += 1
+            free -= 1
+        now, _, chain_id = heapq.heappop(running)
+        free += 1
+        left[chain_id] -= 1
+        if left[chain_id] == 0:
+            release(chain_id, now)
+    return now, busy / (workers * now) if now else 0.0

@@ -324,13 +324,15 @@ def run_sound_sweep(
     info: dict[str, Any],
     resume: bool = False,
     progress: Progress = SILENT,
+    learned_stage: str | None = None,
 ) -> SweepRun:
-    """One Γ of ``coro pairs --teachers-wav``: every learner against every sound (learners'
-    record-free keys in ``free_keys``), then the sound sweep gathering them."""
+    """One Γ and learned-stage variant (default: the config's first) of ``coro pairs
+    --teachers-wav``: every learner against every sound (learners' record-free keys in
+    ``free_keys``), then the sound sweep gathering them."""
     from coroboree.pipeline import plan
     from coroboree.pipeline.sweeps import run_pairs_then_gather
 
-    protocol = plan.protocol_for(cfg, gamma)
+    protocol = plan.protocol_for(cfg, gamma, learned_stage)
     d_window = cfg.protocol.d_window
     jobs = [
         Job(
@@ -350,7 +352,7 @@ def run_sound_sweep(
         spec = sound_sweep_spec(gamma, [j.spec.key for j in jobs], sounds, common)
         return Job(spec, compute_sound_sweep, f"sound sweep Γ={gamma:g}", info)
 
-    desc = f"sound pairs Γ={gamma:g}"
+    desc = f"sound pairs {plan.sweep_label(cfg, gamma, protocol.learned_stage)}"
     return run_pairs_then_gather(
         store, cfg.runner, jobs, sweep, desc, "sound sweep", resume, progress
     )

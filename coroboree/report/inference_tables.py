@@ -28,7 +28,6 @@ MIXED_ROWS = (
 #: Each statistic's kind ("rate", "difference", "value"), by key: the bootstrap's and the
 #: mixed model's.
 KINDS = {key: kind for key, _, kind in BOOTSTRAP_STATISTICS + MIXED_ROWS}
-LABELS = {key: label for key, label, _ in BOOTSTRAP_STATISTICS}
 
 
 def fmt(key: str, v: float | None) -> str:

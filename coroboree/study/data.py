@@ -27,21 +27,9 @@ def data_root() -> Path:
     return _CHECKOUT.parent / "shared"
 
 
-def data_root_source() -> str:
-    """How :func:`data_root` was chosen, for error messages."""
-    if os.environ.get(DATA_ENV):
-        return f"${DATA_ENV}"
-    return f"the default (the 'shared' folder beside the checkout; set ${DATA_ENV} to move it)"
-
-
 def legacy_folder() -> Path:
     """The study's published data folder under the data root."""
     return data_root() / "legacy"
-
-
-def reference_folder() -> Path:
-    """The authors' reference numbers under the data root."""
-    return data_root() / "reference"
 
 
 def missing_data_hint(folder: Path) -> str:

@@ -56,3 +56,28 @@ def test_a_study_robot_learns_from_the_120_bpm_loop(tmp_path, cfg):
     assert st.status(plan.free_specs(cfg, [find_robot(st, "quad_01")])["quad_01"]) == ("done")
     # the learner entrains to the beat in the sync stage (0.48 s: the authors' convention)
     assert abs(row["sync_period"] - 0.5) <= 0.03
+
+
+def test_sound_pairs_run_every_learned_stage_variant(tmp_path, cfg):
+    """``coro pairs --teachers-wav … --learned-stage paper,afo``: one sound sweep per variant,
+    each over the same pairs with its own learned stage (before, only the first ran)."""
+    folder = tmp_path / "sounds"
+    folder.mkdir()
+    (folder / "loop.wav").write_bytes((REPO / "examples" / "loop-120bpm.wav").read_bytes())
+    short = dataclasses.replace(cfg.protocol, seconds=10.0, gammas=(10.0,))
+    two = dataclasses.replace(cfg, protocol=short)
+    two = api.with_learned_stages(two, ["paper", "afo"])
+    st = Store(tmp_path / "store")
+    res = api.run_sound_pairs(two, st, folder, source="quad_01,hex_03")
+    assert res.ok
+    assert [s.learned_stage for s in res.sweeps] == ["paper", "afo"]
+    assert len({s.sweep_key for s in res.sweeps}) == 2
+    stages = {
+        rec.params["protocol"].get("learned_stage", "paper")
+        for rec in st.iter_records(schemas.SOUND_SWEEP.name)
+    }
+    assert stages == {"paper", "afo"}
+    pairs = [
+        rec.params["protocol"].get("learned_stage", "paper") for rec in st.iter_records("pair")
+    ]
+    assert sorted(pairs) == ["afo", "afo", "paper", "paper"]  # 2 learners × 1 sound × 2 variants

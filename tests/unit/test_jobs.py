@@ -122,24 +122,6 @@ def test_must_succeed_names_the_first_failure():
         must_succeed(bad)
 
 
-def test_run_result_lists_its_reports_in_order():
-    """``coro run`` reports the failures of the free runs, then per Γ the pairs and traces."""
-    from pathlib import Path
-
-    from coroboree.api import PairsResult, RunResult, SweepResult
-    from coroboree.pipeline.jobs import RunReport
-
-    def rep(failed: int = 0) -> RunReport:
-        return RunReport(1, 0, 1, (("x", "k" * 12, "boom"),) * failed, ())
-
-    free = type("Free", (), {"report": rep()})()
-    sweeps = (SweepResult(5.0, rep(), "key", rep(1)), SweepResult(10.0, rep(), None, None))
-    res = RunResult((), PairsResult(free, sweeps), Path("r"), [])
-    assert [what for what, _ in res.reports()] == ["free run", "pair", "trace", "pair"]
-    assert [r for _, r in res.reports()][2] is sweeps[0].traces
-    assert not res.ok
-
-
 def _slow_identity(x: int) -> int:
     import time
 

@@ -193,13 +193,35 @@ def run_step(step: str, folder: Path) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.parametrize("step", CORO_STEPS)
-def test_readme_command_runs(step, tmp_path):
+def test_readme_command_runs(step, tmp_path, monkeypatch):
     r = run_step(step, tmp_path)
     if shlex.split(step)[1] == "run":  # "it ends by printing the report's path"
         report = tmp_path / r.stdout.strip().splitlines()[-1].split()[-1]
         assert report.is_file() and report.name == "index.html", r.stdout[-2000:]
         for fig in ("fig2", "fig3", "fig4", "fig5", "fig6a"):  # "Figs. 2–6 for its sweeps"
             assert list(report.parent.glob(f"pair-sweep-*-{fig}.png")), fig
+        monkeypatch.setenv("CORO_SHARED", str(tmp_path / "no-study-data"))
+        assert_run_is_the_graph(tmp_path)
+
+
+def assert_run_is_the_graph(folder: Path) -> None:
+    """After ``coro run`` on a fresh store, ``coro status`` of its config shows every job of
+    the run done, and the store holds exactly the jobs it lists."""
+    from coroboree import api
+    from coroboree.config import load_config
+    from coroboree.pipeline.stages import config_stages
+    from coroboree.store import schemas
+    from coroboree.store.store import Store
+
+    cfg, store = load_config(folder / "cheap-quick.toml"), Store(folder / "store")
+    rows = [row for row in api.pipeline_status(cfg, store) if not row["branch"]]
+    assert all(row["done"] == row["jobs"] for row in rows), rows
+    assert {"evolve", "select", "filter-evolve", "record-free", "pairs Γ=10"} <= {
+        row["stage"] for row in rows
+    }
+    listed = {s.key for st in config_stages(cfg, store) if not st.branch for s in st.specs}
+    stored = {rec.key for kind in schemas.KINDS for rec in store.iter_records(kind)}
+    assert stored == listed
 
 
 @pytest.mark.parametrize("step", DOT_STEPS)

@@ -5,9 +5,11 @@ from __future__ import annotations
 import pytest
 
 from coroboree.pipeline.scale_model import (
+    Chain,
     Overheads,
     Stage,
     batch_seconds,
+    chains_seconds,
     efficiency,
     makespan,
     stage_seconds,
@@ -82,3 +84,23 @@ def test_jobs_batched_into_tasks_share_the_per_task_costs_not_the_store_cost():
     assert batch_seconds([0.0] * 800, 256, serial, per_task=8) == pytest.approx(0.2)
     stage = Stage("pairs", 1, 800, (0.1,), jobs=True, per_task=8)
     assert stage_seconds(stage, 16, costs, cores=2, draws=1) == pytest.approx(eight)
+
+
+def test_chains_side_by_side_fill_the_workers_that_one_chain_leaves_idle():
+    one = Chain("run", 10, 4, (1.0,))  # a generation of 4 tasks: 8 workers are half idle
+    alone, share = chains_seconds([one], 8, Overheads(0.0))
+    assert alone == 10.0 and share == 0.5
+    both, share = chains_seconds([one, Chain("other", 10, 4, (1.0,))], 8, Overheads(0.0))
+    assert both == 10.0 and share == 1.0
+
+
+def test_a_chain_waits_for_its_own_slowest_task_not_for_the_others():
+    slow = Chain("slow", 2, 1, (5.0,))
+    fast = Chain("fast", 5, 1, (1.0,), then=(Chain("filters", 2, 2, (1.0,)),))
+    wall, _ = chains_seconds([slow, fast], 3, Overheads(0.0))
+    assert wall == 10.0  # the slow chain's 2 × 5 s; the fast one and its children end at 7 s
+
+
+def test_the_scheduler_spaces_the_starts_of_tasks():
+    wall, _ = chains_seconds([Chain("run", 1, 10, (0.0,))], 10, Overheads(0.0, serial_s=0.5))
+    assert wall == pytest.approx(5.0)
