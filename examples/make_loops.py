@@ -1,6 +1,6 @@
 """Write the two example loops (``loop-120bpm.wav``, ``loop-100bpm.wav``) beside this script.
 
-Each is two bars of 4/4 made with NumPy (``coroboree.method.audio.click_track``): a 1 kHz click on
+Each is two bars of 4/4 made with NumPy (``coroboree.method.sound.click_track``): a 1 kHz click on
 every beat and a low 150 Hz hit on each bar's first beat, 22,050 Hz mono 16-bit, so the loop
 repeats seamlessly (two bars last 4.0 s at 120 bpm, 4.8 s at 100 bpm). Teach the study's
 robots with them:
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from coroboree.method import audio
+from coroboree.method import sound as audio
 
 RATE = 22050
 LOOPS = {"loop-120bpm.wav": 120.0, "loop-100bpm.wav": 100.0}

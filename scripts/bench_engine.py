@@ -32,9 +32,9 @@ import pyarrow as pa
 
 from coroboree.config import RunnerConfig, config_from_dict
 from coroboree.pipeline import engine
+from coroboree.pipeline.backends.pool import open_pool
 from coroboree.pipeline.jobs import Job
 from coroboree.pipeline.plan import Stage
-from coroboree.pipeline.pool import open_pool
 from coroboree.store.store import JobSpec, Store
 
 REPO = Path(__file__).resolve().parents[1]

@@ -8,7 +8,7 @@ overhead of evaluation tasks; ``dispatch_serial.json``: the serial cost per task
 samples of the paper's own tasks in this process (``configs/paper.toml``: locomotion
 individuals of 3 evaluations × 3 stages × 10 s, filter individuals of 4 episodes × 30 s on a
 study robot, pair jobs of the 60 s protocol), and projects each part of the study with the
-model of :mod:`coroboree.pipeline.scale_model` (one run after another, a generation waits for
+model of :mod:`coroboree.pipeline.bench.scale_model` (one run after another, a generation waits for
 its slowest evaluation). Overheads measured with up to 16 workers are used unchanged beyond 16
 (an extrapolation). ``--validate`` also runs two whole paper-scale generations per body on the
 local workers (``coro bench generation``'s code) and prints them beside the model's 2-worker
@@ -29,8 +29,8 @@ from pathlib import Path
 import numpy as np
 
 from coroboree.config import RunnerConfig, load_config
-from coroboree.pipeline.dask_backend import DASK_BACKENDS, dask_batch
-from coroboree.pipeline.scale_model import (
+from coroboree.pipeline.backends.dask_client import DASK_BACKENDS, dask_batch
+from coroboree.pipeline.bench.scale_model import (
     Chain,
     Overheads,
     Stage,
@@ -91,7 +91,7 @@ def pair_sample(n: int, legacy: Path) -> list[float]:
     from coroboree.api.pairs import record_free
     from coroboree.config import config_from_dict
     from coroboree.pipeline import plan
-    from coroboree.pipeline.pairs import compute_pair
+    from coroboree.pipeline.social.pairs import compute_pair
     from coroboree.store.store import Store
 
     cfg = config_from_dict(
@@ -437,7 +437,7 @@ def store_figure(scale: Path, out: Path) -> list[dict]:
 
 def validate(samples: dict[str, list[float]]) -> dict[str, list[float]]:
     """Two whole paper-scale generations per body on 2 loky workers, timed."""
-    from coroboree.pipeline.bench_evolution import bench_generations
+    from coroboree.pipeline.bench.evolution import bench_generations
 
     paper = load_config("paper")
     out = {}

@@ -92,7 +92,7 @@ def pair_jobs(base: Path, legacy: Path, n: int) -> list[Job]:
     """``n`` pair jobs of the study's robots at the shortest protocol; free runs into ``base``."""
     from coroboree.api.pairs import record_free
     from coroboree.pipeline import plan
-    from coroboree.pipeline.pairs import compute_pair
+    from coroboree.pipeline.social.pairs import compute_pair
 
     cfg = config_from_dict(
         {
@@ -114,7 +114,7 @@ def pair_jobs(base: Path, legacy: Path, n: int) -> list[Job]:
 
 def compute_timed(log: str, spec, store):
     """``compute_pair`` timed in CPU seconds of the thread that runs it (one line per job in ``log``)."""
-    from coroboree.pipeline.pairs import compute_pair
+    from coroboree.pipeline.social.pairs import compute_pair
 
     start = time.thread_time()
     tables = compute_pair(spec, store)

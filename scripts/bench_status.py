@@ -57,8 +57,8 @@ from coroboree.config import ExperimentConfig, RunnerConfig
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline import plan
 from coroboree.pipeline.jobs import Job
-from coroboree.pipeline.pairs import compute_sweep, recorded_spec
-from coroboree.pipeline.sweeps import run_gathering
+from coroboree.pipeline.social.pairs import compute_sweep, recorded_spec
+from coroboree.pipeline.social.sweeps import run_gathering
 from coroboree.robot.robot import Robot
 from coroboree.store import batch_stat, schemas
 from coroboree.store import sql as _sql  # noqa: F401  (DuckDB's import, paid before any timing)

@@ -24,8 +24,8 @@ import numpy as np
 
 from coroboree.config.loading import load_config
 from coroboree.method.gaits import summarise
-from coroboree.pipeline.freerun import FreeRunSettings, free_episode, free_spec, job_body
 from coroboree.pipeline.robotsets import study_robots
+from coroboree.pipeline.social.freerun import FreeRunSettings, free_episode, free_spec, job_body
 from coroboree.robot.bodies.base import READINGS
 from coroboree.robot.robot import assemble
 from coroboree.store.store import Store

@@ -33,7 +33,7 @@ from coroboree.method import analysis
 from coroboree.method.social import PairRun, StageRun, pair_measures, teacher_input
 from coroboree.pipeline import plan
 from coroboree.pipeline.robotsets import study_robots
-from coroboree.pipeline.sweeps import read_sweeps
+from coroboree.pipeline.social.sweeps import read_sweeps
 from coroboree.robot.bodies.standin import StandInBody
 from coroboree.robot.control.controller import Controller
 from coroboree.robot.robot import Robot, assemble

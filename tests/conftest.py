@@ -43,7 +43,7 @@ def pytest_configure(config) -> None:
     from coroboree.store import batch_stat
 
     batch_stat.available()
-    from coroboree.method.audio import OnsetSettings, Sound, detect_onsets
+    from coroboree.method.sound import OnsetSettings, Sound, detect_onsets
 
     settings = OnsetSettings()
     clicks = np.zeros(2 * settings.sr)

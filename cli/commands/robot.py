@@ -43,7 +43,7 @@ def sim(
     res = api.simulate(cfg, st, robot, seconds, drive, direction, seed)
     sim_summary(res, drive)
     if plot is not None:
-        from coroboree.report.runplot import plot_run
+        from coroboree.report.figures.runplot import plot_run
 
         plot_run(res.robot, res.trajectory, plot)
         echo(f"plot: {plot}")
@@ -99,7 +99,7 @@ def learn(
     learn_row(out.row, gamma)
     echo(f"pair job {out.pair_key[:12]} (hear it: coro sonify {out.pair_key[:12]} --out F)")
     if plot is not None:
-        from coroboree.report.pairplot import plot_pair
+        from coroboree.report.figures.pairplot import plot_pair
 
         plot_pair(out.row, out.traces, plot)
         echo(f"plot: {plot}")

@@ -29,7 +29,7 @@ def listen(
     h = api.listen(cfg, st, wav, impulse)
     heard(h)
     if plot is not None:
-        from coroboree.report.soundplot import plot_heard
+        from coroboree.report.sound.plot import plot_heard
 
         plot_heard(h, plot)
         echo(f"plot: {plot}")

@@ -8,16 +8,18 @@ from typing import Any
 
 from coroboree.api.pairs import record_free
 from coroboree.config import ExperimentConfig
-from coroboree.pipeline import bench, bench_evolution, gaitcheck
-from coroboree.pipeline.bench import (
+from coroboree.pipeline.bench import evolution as bench_evolution
+from coroboree.pipeline.bench import frames as bench
+from coroboree.pipeline.bench import gaitcheck
+from coroboree.pipeline.bench.evolution import EvolveBenchResult, GenerationBench
+from coroboree.pipeline.bench.frames import (
     BodyBench,
     PairsBench,
     candidate_config,
     parse_physics,
     with_physics,
 )
-from coroboree.pipeline.bench_evolution import EvolveBenchResult, GenerationBench
-from coroboree.pipeline.gaitcheck import GaitCheckResult
+from coroboree.pipeline.bench.gaitcheck import GaitCheckResult
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.store.store import Store
 

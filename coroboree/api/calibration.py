@@ -9,10 +9,10 @@ from pathlib import Path
 from coroboree.api.pairs import record_free
 from coroboree.config import ExperimentConfig
 from coroboree.method.calibration import Evaluation
-from coroboree.pipeline import calibration_run
-from coroboree.pipeline.calibration_run import CalibrationResult
+from coroboree.pipeline.calibration import run as calibration_run
+from coroboree.pipeline.calibration.pair_fit import PairFitResult
+from coroboree.pipeline.calibration.run import CalibrationResult
 from coroboree.pipeline.jobs import SILENT, Progress
-from coroboree.pipeline.pair_fit import PairFitResult
 from coroboree.store.store import Store
 
 __all__ = [
@@ -65,7 +65,7 @@ def run_pair_fit(
     Γ = 10 pairs (``pipeline.pair_fit``), then write the best bodies to ``write`` (default:
     the file CONFIG's ``bodies_from`` names, beside CONFIG), never over ``pair_fit.start``."""
     from coroboree.errors import CoroError
-    from coroboree.pipeline import pair_fit
+    from coroboree.pipeline.calibration import pair_fit
 
     if not cfg.pair_fit.start:
         raise CoroError(f"{config_path}: [pair_fit] start names no first-stage bodies file")

@@ -1,7 +1,7 @@
 """Transmission chains and robot societies (``coro chain``, ``coro society``).
 
 The culture family's api room: it applies the command's overrides to the config, finds the
-robots that step and hands over to ``coroboree.pipeline.culture``, which runs the jobs.
+robots that step and hands over to ``coroboree.pipeline.culture.jobs``, which runs the jobs.
 """
 
 from __future__ import annotations
@@ -15,8 +15,8 @@ from coroboree.api.sound import listen_settings
 from coroboree.config import ExperimentConfig
 from coroboree.errors import ConfigError, CoroError
 from coroboree.method import culture
-from coroboree.pipeline import culture as culture_jobs
-from coroboree.pipeline.culture import ChainRun, SocietyRun
+from coroboree.pipeline.culture import jobs as culture_jobs
+from coroboree.pipeline.culture.jobs import ChainRun, SocietyRun
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.store.store import Store
 
@@ -39,7 +39,7 @@ def _seed_sound(
 ) -> tuple[ExperimentConfig, str, str]:
     """The config whose chains start from the sound ``seed_wav``, its sound job's key and its
     teacher id (the sound's onsets, as ``coro listen`` hears them, stored as a job)."""
-    from coroboree.pipeline.sound import listen_file, store_heard
+    from coroboree.pipeline.sound.jobs import listen_file, store_heard
 
     if cfg.chain.seed_teacher:
         raise CoroError("give either a seed teacher or a seed sound, not both")

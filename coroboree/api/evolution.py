@@ -7,7 +7,8 @@ from typing import Any
 
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
-from coroboree.pipeline import evolution_run, plan
+from coroboree.pipeline import plan
+from coroboree.pipeline.evolution import run as evolution_run
 from coroboree.pipeline.jobs import SILENT, Progress, RunReport
 from coroboree.pipeline.jobs import must_succeed as _must_succeed  # noqa: F401  (the old name)
 from coroboree.robot.robot import Robot

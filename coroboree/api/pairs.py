@@ -11,8 +11,8 @@ from typing import Any
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
 from coroboree.pipeline import plan, robotsets
-from coroboree.pipeline.freerun import FreeRuns, compute_free, free_runs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
+from coroboree.pipeline.social.freerun import FreeRuns, compute_free, free_runs
 from coroboree.robot.robot import Robot
 from coroboree.store.store import JobSpec, Store
 
@@ -141,7 +141,7 @@ def run_pairs(
     progress: Progress = SILENT,
 ) -> PairsResult:
     """The all-pairs sweep for each Γ; skips done pairs, retries failed ones only with ``resume``."""
-    from coroboree.pipeline.sweeps import run_pair_sweep
+    from coroboree.pipeline.social.sweeps import run_pair_sweep
 
     gammas = tuple(gammas or cfg.protocol.gammas)
     check_gammas(gammas)
@@ -198,7 +198,7 @@ def learn_pair(
 
 def learn_here(store: Store, spec: JobSpec, label: str) -> LearnResult:
     """Run one pair job and its trace job in this process, through the job runner."""
-    from coroboree.pipeline.pairs import run_pair_here
+    from coroboree.pipeline.social.pairs import run_pair_here
 
     run = run_pair_here(store, spec, label)
     return LearnResult(run.row, run.traces, run.key)

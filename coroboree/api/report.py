@@ -6,8 +6,8 @@ from pathlib import Path
 
 from coroboree.api.store import existing_store
 from coroboree.pipeline.jobs import SILENT, Progress
-from coroboree.pipeline.sound import stored_sound_sweeps
-from coroboree.pipeline.sweeps import StoredSweep, pair_keys_by_sweep, store_sweeps
+from coroboree.pipeline.social.sweeps import StoredSweep, pair_keys_by_sweep, store_sweeps
+from coroboree.pipeline.sound.jobs import stored_sound_sweeps
 from coroboree.report.build import ReportInputs, Sweep, render_report
 from coroboree.store.store import Store
 

@@ -19,8 +19,8 @@ from coroboree.api.pairs import (
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
 from coroboree.pipeline import plan, robotsets
-from coroboree.pipeline.freerun import compute_free
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
+from coroboree.pipeline.social.freerun import compute_free
 from coroboree.robot.robot import Robot
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord, Store
@@ -29,8 +29,8 @@ from coroboree.store.store import JobRecord, Store
 def listen_settings(cfg: ExperimentConfig | None, impulse: float | None = None) -> Any:
     """How sound files become teacher signals under ``cfg`` (its stage length; without a config
     the protocol's default 60 s), with ``impulse`` z_raw per onset (default 50)."""
-    from coroboree.method import audio
-    from coroboree.pipeline.sound import ListenSettings
+    from coroboree.method import sound as audio
+    from coroboree.pipeline.sound.jobs import ListenSettings
 
     n_frames = cfg.protocol.n_frames if cfg is not None else ListenSettings().n_frames
     return ListenSettings(impulse=audio.IMPULSE if impulse is None else impulse, n_frames=n_frames)
@@ -41,7 +41,7 @@ def listen(
 ) -> Any:
     """``coro listen``: a sound file's onsets as a teacher signal (``pipeline.sound.Heard``);
     its sound job is stored. A file that cannot be read or holds no onset stores nothing."""
-    from coroboree.pipeline.sound import listen_file, store_heard
+    from coroboree.pipeline.sound.jobs import listen_file, store_heard
 
     heard = listen_file(Path(path), listen_settings(cfg, impulse))
     store_heard(store, heard)
@@ -74,7 +74,7 @@ def learn_from_sound(
 ) -> LearnResult:
     """``coro learn --teacher-wav``: one learner hearing a sound file, in this process; the
     sound, the pair and its trace are stored (the file is checked before anything is)."""
-    from coroboree.pipeline.sound import listen_file, sound_pair_spec, store_heard
+    from coroboree.pipeline.sound.jobs import listen_file, sound_pair_spec, store_heard
 
     check_gammas((gamma,))
     heard = listen_file(Path(wav), listen_settings(cfg, impulse))
@@ -152,7 +152,7 @@ def run_sound_pairs(
     """Every learner of the config's robot set (foot-draggers included: they only learn) against
     every WAV in ``folder``, one pair job each, then one sound sweep per Γ. Every file is read
     and listened to before anything is stored."""
-    from coroboree.pipeline import sound
+    from coroboree.pipeline.sound import jobs as sound
 
     gammas = tuple(gammas or cfg.protocol.gammas)
     check_gammas(gammas)
@@ -216,10 +216,10 @@ def sonify(
     free run (the config's record-free job, run unless done) on both channels; a pair key:
     the teacher's signal as heard on the left, the learner's stage ``stage`` on the right (the
     pair is rerun: same key, same run)."""
-    from coroboree.method import audio
-    from coroboree.pipeline.freerun import load_free
-    from coroboree.pipeline.pairs import heard_events, recorded_spec, simulate_pair
-    from coroboree.pipeline.teachers import load_teacher
+    from coroboree.method import sound as audio
+    from coroboree.pipeline.social.freerun import load_free
+    from coroboree.pipeline.social.pairs import heard_events, recorded_spec, simulate_pair
+    from coroboree.pipeline.social.teachers import load_teacher
 
     if stage not in SONIFY_STAGES:
         raise CoroError(f"--stage must be one of {', '.join(SONIFY_STAGES)}, got {stage!r}")

@@ -11,9 +11,9 @@ import pandas as pd
 from coroboree.errors import CoroError
 from coroboree.method.inference import DEFAULT_DRAWS
 from coroboree.pipeline import analysis as analysis_jobs
-from coroboree.pipeline import sweeps
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.pipeline.legacy_import import ImportResult
+from coroboree.pipeline.social import sweeps
 from coroboree.store.store import JobRecord, Store
 
 

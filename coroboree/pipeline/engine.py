@@ -2,7 +2,7 @@
 
 ``coro run`` (and ``coro evolve``, ``select``, ``filter-evolve``) hand the engine the stages of
 :func:`coroboree.pipeline.stages.config_stages` — the same graph ``coro status`` and ``coro dag``
-print. The engine keeps one :class:`~coroboree.pipeline.pool.Pool` for the whole run and a
+print. The engine keeps one :class:`~coroboree.pipeline.backends.pool.Pool` for the whole run and a
 small loop in this process:
 
 1. plan: the stages the store lets be known, each job's status read once;
@@ -40,6 +40,7 @@ from typing import Any
 
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
+from coroboree.pipeline.backends.pool import Pool, open_pool
 from coroboree.pipeline.jobs import (
     SILENT,
     Job,
@@ -50,7 +51,6 @@ from coroboree.pipeline.jobs import (
     worker_lost,
 )
 from coroboree.pipeline.plan import Stage
-from coroboree.pipeline.pool import Pool, open_pool
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store
 
@@ -133,8 +133,9 @@ RETRY_ON_RESUME = frozenset({schemas.PAIR.name})
 
 def job_for(spec: JobSpec, ctx: Context) -> Job:
     """The job that computes ``spec`` in this run: its compute function and label."""
-    from coroboree.pipeline import analysis, freerun, legacy_import, pairs
-    from coroboree.pipeline import evolution as evo
+    from coroboree.pipeline import analysis, legacy_import
+    from coroboree.pipeline.evolution import jobs as evo
+    from coroboree.pipeline.social import freerun, pairs
 
     p, kind = spec.params, spec.kind
     warm = {"resume": ctx.resume, "progress": ctx.progress}

@@ -26,14 +26,14 @@ import pyarrow as pa
 
 from coroboree.config import RunnerConfig
 from coroboree.errors import CoroError
-from coroboree.pipeline.dask_backend import (
+from coroboree.pipeline.backends.dask_client import (
     DASK_BACKENDS,
     DaskMap,
     dask_batch,
     dask_client,
     dask_window,
 )
-from coroboree.pipeline.numerics import single_threaded_numerics
+from coroboree.pipeline.backends.numerics import single_threaded_numerics
 from coroboree.store.store import JobSpec, Store
 
 Compute = Callable[[JobSpec, Store], dict[str, pa.Table]]
@@ -135,9 +135,9 @@ def parallel(runner: RunnerConfig, n_tasks: int) -> Iterator[Any]:
 
     loky/threading: local worker processes/threads; dask: the scheduler at
     ``runner.scheduler``, or a LocalCluster on loopback when none is given; slurm: Dask
-    workers in Slurm jobs (:mod:`coroboree.pipeline.slurm`); ray: ray's joblib backend.
+    workers in Slurm jobs (:mod:`coroboree.pipeline.backends.slurm`); ray: ray's joblib backend.
     Sequential when there is one task or worker. On Dask the calls go to the client itself
-    (:class:`~coroboree.pipeline.dask_backend.DaskMap`), not through joblib's Dask backend.
+    (:class:`~coroboree.pipeline.backends.dask_client.DaskMap`), not through joblib's Dask backend.
     """
     import joblib
 

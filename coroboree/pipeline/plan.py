@@ -14,11 +14,11 @@ import numpy as np
 
 from coroboree.errors import CoroError
 from coroboree.method.social import ProtocolParams
-from coroboree.pipeline import evolution as evo
 from coroboree.pipeline.analysis import analysis_spec
-from coroboree.pipeline.freerun import FreeRuns, FreeRunSettings, free_runs, free_spec
-from coroboree.pipeline.pairs import pair_spec, sweep_spec, telling_trace_jobs
+from coroboree.pipeline.evolution import jobs as evo
 from coroboree.pipeline.robotsets import robots_in_store
+from coroboree.pipeline.social.freerun import FreeRuns, FreeRunSettings, free_runs, free_spec
+from coroboree.pipeline.social.pairs import pair_spec, sweep_spec, telling_trace_jobs
 from coroboree.robot.robot import Robot, robot_from_genes
 from coroboree.seeds import derive_seed
 from coroboree.store import schemas
@@ -282,7 +282,7 @@ CALIBRATION = "calibration"
 
 def calibration_stage(cfg: ExperimentConfig, store: Store) -> Stage | None:
     """The config's calibrate jobs (``coro calibrate``), when it has a calibration space."""
-    from coroboree.pipeline import calibration as cal
+    from coroboree.pipeline.calibration import jobs as cal
 
     if not any(cfg.calibration.space(m) for m in cal.MORPHS):
         return None

@@ -4,7 +4,8 @@ pipeline's own (``plan.stages``) and, for a config with ``[pair_fit]``, its pair
 from __future__ import annotations
 
 from coroboree.config import ExperimentConfig
-from coroboree.pipeline import pair_fit, plan
+from coroboree.pipeline import plan
+from coroboree.pipeline.calibration import pair_fit
 from coroboree.store.store import Store
 
 

@@ -22,17 +22,17 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from coroboree.report.culture import culture_section
-from coroboree.report.culture_chains import chain_sets
-from coroboree.report.keeping import keeping_section
+from coroboree.report.culture.chains import chain_sets
+from coroboree.report.culture.section import culture_section
 from coroboree.report.render import QUIET, Notes, Renderer
-from coroboree.report.replication_section import replication_section
-from coroboree.report.sound import sound_section
-from coroboree.report.stats_tables import gamma_section, statistics_section
-from coroboree.report.sweep import Sweep
-from coroboree.report.sweep_section import sweep_section
+from coroboree.report.sound.section import sound_section
+from coroboree.report.sweeps.keeping import keeping_section
+from coroboree.report.sweeps.replication_section import replication_section
+from coroboree.report.sweeps.section import sweep_section
+from coroboree.report.sweeps.stats_tables import gamma_section, statistics_section
+from coroboree.report.sweeps.sweep import Sweep
+from coroboree.report.sweeps.verdict import headline
 from coroboree.report.template import esc, page
-from coroboree.report.verdict import headline
 from coroboree.store import schemas
 from coroboree.store.store import Store
 from coroboree.study.paper import PAPER_GAMMA

@@ -94,8 +94,8 @@ def test_thinning_probabilities_fit_the_study_median_mean_input(legacy_dir, tmp_
 
     from coroboree.config import ProtocolConfig
     from coroboree.pipeline import plan
-    from coroboree.pipeline.freerun import FreeRuns
     from coroboree.pipeline.legacy_import import study_robot_ids, study_teacher_inputs
+    from coroboree.pipeline.social.freerun import FreeRuns
 
     st = Store(tmp_path)
     api.import_legacy(legacy_dir, st)

@@ -14,9 +14,9 @@ import pytest
 from coroboree import api
 from coroboree.config import RunnerConfig, load_config
 from coroboree.method import culture
-from coroboree.pipeline import culture as culture_jobs
-from coroboree.pipeline import pairs as pair_jobs
-from coroboree.pipeline.pairs import recorded_spec
+from coroboree.pipeline.culture import jobs as culture_jobs
+from coroboree.pipeline.social import pairs as pair_jobs
+from coroboree.pipeline.social.pairs import recorded_spec
 from coroboree.store import schemas
 from coroboree.store.store import Store
 from tests.conftest import REPO, coro, done_count, done_tables, wait_for_done

@@ -11,7 +11,7 @@ import pytest
 
 from coroboree import api
 from coroboree.config import RunnerConfig, load_config
-from coroboree.pipeline import pairs
+from coroboree.pipeline.social import pairs
 from coroboree.store.schemas import PAIRS
 from coroboree.store.store import Store
 from tests.conftest import assert_usage_error, coro

@@ -11,8 +11,8 @@ import pytest
 from coroboree import api
 from coroboree.config import RunnerConfig, load_config
 from coroboree.pipeline import plan
-from coroboree.pipeline.freerun import load_free
 from coroboree.pipeline.robotsets import find_robot
+from coroboree.pipeline.social.freerun import load_free
 from coroboree.store import schemas
 from coroboree.store.store import Store
 from tests.conftest import REPO

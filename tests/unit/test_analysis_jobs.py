@@ -10,7 +10,7 @@ import pytest
 from coroboree import api
 from coroboree.method import analysis
 from coroboree.pipeline import analysis as analysis_jobs
-from coroboree.pipeline import pairs as pair_jobs
+from coroboree.pipeline.social import pairs as pair_jobs
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store
 from tests.unit.test_report import ROBOTS, _rows, _traces, write_sweep

@@ -248,7 +248,7 @@ def test_the_layer_checker_names_an_upward_import_and_passes_an_allowed_one():
 
 def test_from_imports_name_the_module_not_its_package():
     mods = modules()
-    uses = imported_modules(mods["coroboree.pipeline.pairs"], set(mods))
+    uses = imported_modules(mods["coroboree.pipeline.social.pairs"], set(mods))
     assert "coroboree.store.schemas" in uses and "coroboree.store" not in uses
 
 
@@ -272,7 +272,7 @@ SCIENCE = sorted(m for m in modules() if layer(m) in (METHOD, ROBOT))
 
 
 def test_every_science_module_is_checked():
-    for name in ("calibration", "culture", "audio", "gaits", "equivalence", "social", "metrics"):
+    for name in ("calibration", "culture", "sound", "gaits", "equivalence", "social", "metrics"):
         assert f"coroboree.method.{name}" in SCIENCE
     assert "coroboree.method.evolution.settings" in SCIENCE
     assert "coroboree.robot.robot" in SCIENCE and "coroboree.robot.sim.episode" in SCIENCE
@@ -283,3 +283,53 @@ def test_the_science_imports_no_layer_above_it(name):
     graph = layer_graph()
     bad = violations({name: graph[name]})
     assert not bad, bad
+
+
+# --- the layout: a folder per family, small modules, a thin api ---------------------------------
+
+MAX_MODULES = 15  # per folder
+MAX_LINES = 400  # per module
+
+
+def package_folders() -> list[Path]:
+    return sorted({p.parent for root in ROOTS.values() for p in root.rglob("*.py")})
+
+
+@pytest.mark.parametrize("folder", package_folders(), ids=lambda p: str(p.relative_to(REPO)))
+def test_no_folder_holds_more_than_fifteen_modules(folder):
+    modules_here = [p for p in folder.glob("*.py") if p.name != "__init__.py"]
+    assert len(modules_here) <= MAX_MODULES, (
+        f"{folder.relative_to(REPO)} holds {len(modules_here)} modules: split it by family"
+    )
+
+
+def test_no_module_is_over_four_hundred_lines():
+    long = {
+        str(p.relative_to(REPO)): n
+        for p in (REPO / "coroboree").rglob("*.py")
+        if (n := len(p.read_text(encoding="utf-8").splitlines())) > MAX_LINES
+    }
+    assert not long, f"modules over {MAX_LINES} lines: {long}"
+
+
+#: What an api module must not call: it hands a config and a store to the pipeline.
+RUNNERS = {"run_jobs", "execute", "execute_batch", "run_graph"}
+
+
+def test_the_api_runs_no_job_itself():
+    bad = []
+    for path in sorted((REPO / "coroboree" / "api").glob("*.py")):
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Call):
+                f = node.func
+                name = (
+                    f.id
+                    if isinstance(f, ast.Name)
+                    else f.attr
+                    if isinstance(f, ast.Attribute)
+                    else ""
+                )
+                if name in RUNNERS or name.startswith("compute_"):
+                    bad.append(f"{path.name}:{node.lineno} calls {name}")
+    assert not bad, "the api calls the job runner or a compute function:\n" + "\n".join(bad)

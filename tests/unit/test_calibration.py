@@ -7,8 +7,8 @@ import pytest
 
 from coroboree.errors import ConfigError
 from coroboree.method.calibration import DEFAULT_WEIGHTS, RobotRun, evaluate, period_ok
-from coroboree.pipeline.calibration_problem import decode, searched, start_point
-from coroboree.pipeline.calibration_run import calibrated_toml
+from coroboree.pipeline.calibration.problem import decode, searched, start_point
+from coroboree.pipeline.calibration.run import calibrated_toml
 from coroboree.robot.bodies.registry import body_params, overrides_from
 from coroboree.study.legacy import StudyFreeRuns
 

@@ -94,7 +94,7 @@ def new_run(kind: str) -> EvolutionRun:
     if kind == "filter":
         fcfg = FilterEvolutionConfig(population=10, partitions=3)
         return EvolutionRun(Integers(3), filter_algorithm(fcfg), term, 7)
-    # as coroboree.pipeline.calibration._cmaes_run; two offspring (one parent) add a range
+    # as coroboree.pipeline.calibration.jobs._cmaes_run; two offspring (one parent) add a range
     opts = {"popsize": 2 if kind == "calibration-2" else 6, "verbose": -9}
     alg = SimpleCMAES(sigma=0.2, opts=opts, x0=np.full(4, 0.5))
     return EvolutionRun(Bowl(), alg, term, 7)

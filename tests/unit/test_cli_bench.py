@@ -8,8 +8,8 @@ from coroboree.cli.commands.bench import name_first
 from coroboree.cli.main import app
 from typer.testing import CliRunner
 
-from coroboree.pipeline.bench import PairsBench
-from coroboree.pipeline.bench_evolution import EvolveBenchResult
+from coroboree.pipeline.bench.evolution import EvolveBenchResult
+from coroboree.pipeline.bench.frames import PairsBench
 
 VALUES = {"--config", "--store", "--physics", "--pairs", "--seconds"}
 

@@ -57,7 +57,7 @@ def test_missing_file(tmp_path):
 def test_the_evolution_work_of_a_config_counts_every_episode_frame():
     """coro bench evolve projects from these frames: 10-frame stages, counted by hand."""
     from coroboree.config import EvolutionConfig, FilterEvolutionConfig
-    from coroboree.pipeline.bench_evolution import evolution_frames
+    from coroboree.pipeline.bench.evolution import evolution_frames
 
     evo = EvolutionConfig(
         runs=1, population=2, generations=3, evaluations=1, final_evaluations=2, stage_seconds=0.15

@@ -123,8 +123,8 @@ def test_physics_options_are_parsed_and_checked():
 
 
 def test_replicate_free_runs_have_their_own_keys_and_seeds():
-    from coroboree.pipeline.bench import demo_robot
-    from coroboree.pipeline.freerun import FreeRunSettings, free_spec
+    from coroboree.pipeline.bench.frames import demo_robot
+    from coroboree.pipeline.social.freerun import FreeRunSettings, free_spec
     from coroboree.robot.bodies.registry import body_params
 
     robot, body, settings = demo_robot("quad"), body_params("quad"), FreeRunSettings()

@@ -134,7 +134,7 @@ def test_dask_calls_are_all_run_with_a_bounded_number_in_flight():
     import joblib
     from distributed import Client, LocalCluster
 
-    from coroboree.pipeline.dask_backend import DaskMap, dask_window
+    from coroboree.pipeline.backends.dask_client import DaskMap, dask_window
 
     cluster = LocalCluster(n_workers=1, threads_per_worker=2, processes=False)
     with cluster, Client(cluster) as client:
@@ -152,7 +152,7 @@ def test_dask_calls_are_all_run_with_a_bounded_number_in_flight():
 
 
 def test_dask_tasks_hold_several_cheap_jobs_when_there_are_many():
-    from coroboree.pipeline.dask_backend import DASK_BATCH, dask_batch
+    from coroboree.pipeline.backends.dask_client import DASK_BATCH, dask_batch
 
     dask16 = RunnerConfig(backend="dask", workers=16)
     assert dask_batch(10_000, dask16) == DASK_BATCH == 8
@@ -183,7 +183,7 @@ def test_a_batch_run_again_computes_only_the_jobs_it_had_not_written(tmp_path):
 
 def test_dask_runs_batches_of_jobs_to_the_same_tables_as_loky(tmp_path):
     pytest.importorskip("dask.distributed")
-    from coroboree.pipeline.dask_backend import dask_batch
+    from coroboree.pipeline.backends.dask_client import dask_batch
 
     values = list(range(-1, 69))  # x = -1 fails
     runner = RunnerConfig(backend="dask", workers=2)
@@ -218,5 +218,7 @@ def test_local_cluster_workers_are_forked_with_the_job_modules_imported():
     if "forkserver" not in multiprocessing.get_all_start_methods():
         pytest.skip("no forkserver on this platform")
     with parallel(RunnerConfig(backend="dask", workers=2), 2) as par:
-        got = list(par(joblib.delayed(_imported)("coroboree.pipeline.culture") for _ in range(2)))
+        got = list(
+            par(joblib.delayed(_imported)("coroboree.pipeline.culture.jobs") for _ in range(2))
+        )
     assert [imported for imported, _ in got] == [True, True]

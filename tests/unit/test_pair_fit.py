@@ -10,7 +10,7 @@ import pytest
 from coroboree.config import ExperimentConfig, PairFitConfig, load_config
 from coroboree.errors import ConfigError, CoroError
 from coroboree.method.pair_fit import MISSING, TOLERANCES, pair_fit_loss, wrong_side
-from coroboree.pipeline.pair_fit import Space, fit_space
+from coroboree.pipeline.calibration.pair_fit import Space, fit_space
 from coroboree.study.pair_split import learner_split
 
 REPO = Path(__file__).resolve().parents[2]

@@ -8,8 +8,8 @@ import pytest
 from coroboree.method import metrics
 from coroboree.method.social import ProtocolParams, learned_signal, run_pair
 from coroboree.pipeline import plan
-from coroboree.pipeline.freerun import FreeRun
-from coroboree.pipeline.pairs import teacher_signal
+from coroboree.pipeline.social.freerun import FreeRun
+from coroboree.pipeline.social.pairs import teacher_signal
 from coroboree.robot.bodies.standin import StandInBody
 from coroboree.robot.control.controller import Controller
 from coroboree.robot.genome import decode_controller

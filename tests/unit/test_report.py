@@ -13,7 +13,7 @@ import pytest
 
 from coroboree.api import build_report
 from coroboree.method import analysis
-from coroboree.pipeline.pairs import pair_trace_table
+from coroboree.pipeline.social.pairs import pair_trace_table
 from coroboree.report import figures
 from coroboree.report.labels import fmt_stat
 from coroboree.store import schemas

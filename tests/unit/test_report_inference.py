@@ -15,9 +15,11 @@ import pytest
 from coroboree.api import build_report
 from coroboree.method import decomposition as dm
 from coroboree.pipeline import analysis as analysis_jobs
-from coroboree.report import figures_gamma, figures_paired, verdict
-from coroboree.report.inference_tables import fmt, fmt_interval
+from coroboree.report.figures import gamma as figures_gamma
+from coroboree.report.figures import paired as figures_paired
 from coroboree.report.style import figure
+from coroboree.report.sweeps import verdict
+from coroboree.report.sweeps.inference_tables import fmt, fmt_interval
 from coroboree.report.template import esc
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord, JobSpec, Store

@@ -14,7 +14,8 @@ from matplotlib.transforms import Bbox
 from typer.testing import CliRunner
 
 from coroboree.api import build_report
-from coroboree.report import figures_gamma, style
+from coroboree.report import style
+from coroboree.report.figures import gamma as figures_gamma
 from coroboree.store.store import Store
 from tests.unit.test_report import ROBOTS, _rows, write_sweep
 

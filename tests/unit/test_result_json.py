@@ -7,9 +7,9 @@ import json
 import math
 
 from coroboree.method.equivalence import CountCheck, Equivalence, MeasureCheck, Runs
-from coroboree.pipeline.bench import BodyBench, PairsBench
-from coroboree.pipeline.bench_evolution import EvolveBench, EvolveBenchResult, GenerationBench
-from coroboree.pipeline.gaitcheck import GaitCheckResult
+from coroboree.pipeline.bench.evolution import EvolveBench, EvolveBenchResult, GenerationBench
+from coroboree.pipeline.bench.frames import BodyBench, PairsBench
+from coroboree.pipeline.bench.gaitcheck import GaitCheckResult
 from coroboree.store.sql import ViewInfo
 
 BUILDERS = {

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from coroboree.pipeline.scale_model import (
+from coroboree.pipeline.bench.scale_model import (
     Chain,
     Overheads,
     Stage,

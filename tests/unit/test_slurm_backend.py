@@ -10,7 +10,7 @@ import pytest
 
 from coroboree.config import RunnerConfig, SlurmConfig, config_from_dict
 from coroboree.errors import ConfigError, CoroError
-from coroboree.pipeline.slurm import (
+from coroboree.pipeline.backends.slurm import (
     check_submission,
     cluster_options,
     job_bounds,
@@ -89,7 +89,7 @@ def test_worker_jobs_get_the_local_clusters_quiet_dask_settings():
     every key of ``QUIET_DASK`` to its value (a misspelt variable would be ignored by Dask)."""
     import dask
 
-    from coroboree.pipeline.dask_settings import QUIET_DASK
+    from coroboree.pipeline.backends.dask_settings import QUIET_DASK
 
     exported = dict(line.removeprefix("export ").split("=", 1) for line in prologue(SlurmConfig()))
     read = dask.config.collect_env({k: v for k, v in exported.items() if k.startswith("DASK_")})

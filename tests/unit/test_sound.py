@@ -12,8 +12,8 @@ import pytest
 from coroboree import api
 from coroboree.config import load_config
 from coroboree.errors import CoroError
-from coroboree.method import audio
-from coroboree.pipeline import sound
+from coroboree.method import sound as audio
+from coroboree.pipeline.sound import jobs as sound
 from coroboree.robot.control.params import FRAME_SECONDS
 from coroboree.store import schemas
 from coroboree.store.store import Store
@@ -167,7 +167,7 @@ def test_sonified_events_are_heard_at_their_frames():
 
 def test_learn_from_a_wav_stores_a_sound_pair(tmp_path, robots):
     from coroboree.method.social import ProtocolParams
-    from coroboree.pipeline.pairs import compute_trace, pair_spec, trace_spec
+    from coroboree.pipeline.social.pairs import compute_trace, pair_spec, trace_spec
 
     cfg = tmp_path / "short.toml"
     cfg.write_text(SHORT_CONFIG)
@@ -302,7 +302,7 @@ def test_listen_settings_refuse_nonsense():
 
 def test_a_failing_learn_pair_leaves_its_failed_record(tmp_path, short_cfg, robots, monkeypatch):
     """`coro learn` runs its pair job through the job runner: a failure is recorded."""
-    from coroboree.pipeline import pairs
+    from coroboree.pipeline.social import pairs
 
     def broken(spec, store):
         raise RuntimeError("the simulation broke")

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pyarrow as pa
 
-# A sound file's onsets as a teacher signal (coroboree.method.audio): the file's sha256, its onsets,
+# A sound file's onsets as a teacher signal (coroboree.method.sound): the file's sha256, its onsets,
 # the impulse train fitted to a stage (looped or cut), its period and stability (s).
 SOUND_SUMMARY = pa.schema(
     [

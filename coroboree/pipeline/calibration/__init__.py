@@ -1,0 +1,1 @@
+"""The calibration branch: bodies fitted to the study's free runs, and the pair fit."""

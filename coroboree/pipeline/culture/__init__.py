@@ -1,0 +1,1 @@
+"""The culture family's jobs: transmission chains and societies."""

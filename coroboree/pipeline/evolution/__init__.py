@@ -1,0 +1,1 @@
+"""The evolution family's jobs: locomotion runs, their re-evaluation, selection, filter evolution."""

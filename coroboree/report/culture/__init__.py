@@ -1,0 +1,1 @@
+"""The report's culture section: chains and societies."""

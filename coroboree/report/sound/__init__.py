@@ -1,0 +1,1 @@
+"""The report's sound section and its plots."""

@@ -1,0 +1,1 @@
+"""The report's sections per pair sweep: statistics, replication, traces, keeping."""
