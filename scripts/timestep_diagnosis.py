@@ -29,8 +29,8 @@ import pandas as pd
 from joblib import Parallel, delayed
 
 from coroboree.config.loading import load_config as _load_config
-from coroboree.method import analysis
 from coroboree.method.social import PairRun, StageRun, pair_measures, teacher_input
+from coroboree.method.statistics import analysis
 from coroboree.pipeline import plan
 from coroboree.pipeline.robotsets import study_robots
 from coroboree.pipeline.social.sweeps import read_sweeps

@@ -153,7 +153,7 @@ def verdict_lines(row: dict[str, Any]) -> list[str]:
     """The study's two verdicts for one pair, by the analysis rule (``row_success``): a stage
     succeeds when its gait is closer to the teacher's input than to the learner's free gait,
     d(x, x_F) > d(x, z_T)."""
-    from coroboree.method.analysis import row_success
+    from coroboree.method.statistics.analysis import row_success
 
     lines = []
     for stage, name, x in VERDICT_STAGES:

@@ -83,7 +83,7 @@ def analyze(
         if json_out:
             echo(json.dumps([a.to_dict() for a in found], indent=1))
             return
-        from coroboree.method.agreement import agreement_lines
+        from coroboree.method.statistics.agreement import agreement_lines
 
         echo(f"store {st.root}")
         for a in found:
@@ -105,7 +105,7 @@ def analyze(
 def stats_table(results: list[Any]) -> None:
     """``coro analyze``: every sweep's statistics beside what the paper prints, then its
     inference (the finding decomposed, the intervals, the mixed model)."""
-    from coroboree.method.inference import summary_lines
+    from coroboree.method.statistics.inference import summary_lines
     from coroboree.report.labels import STAT_LABELS, fmt_stat
     from coroboree.study.paper import DENOMINATOR_NOTE, PAPER_PRINTED, WITHIN_LABEL_NOTE
 

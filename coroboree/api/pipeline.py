@@ -10,8 +10,8 @@ from coroboree.api.pairs import FreeRunsResult
 from coroboree.api.study import SweepStats, analyze
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
-from coroboree.method.analysis import FOOT_DRAGGER_INPUT
-from coroboree.pipeline import engine, plan
+from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
+from coroboree.pipeline import engine
 from coroboree.pipeline import stages as config_plan
 from coroboree.pipeline.engine import GraphRun
 from coroboree.pipeline.jobs import SILENT, Progress, RunReport
@@ -106,9 +106,9 @@ def run_pipeline(
     for rep in graph.stages:
         progress.note(stage_line(rep))
     free = None
-    robots = plan.config_robots(cfg, store)
+    robots = config_plan.config_robots(cfg, store)
     if robots is not None:
-        fr = plan.free_run_plan(cfg, store, robots)
+        fr = config_plan.free_run_plan(cfg, store, robots)
         report = graph.report("record-free") or RunReport(0, 0, 0, (), (), (), "record-free")
         free = FreeRunsResult(fr.learners, report, fr.teachers)
         if fr.complete and len(fr.kept) < 2:

@@ -9,7 +9,7 @@ from typing import Any
 import pandas as pd
 
 from coroboree.errors import CoroError
-from coroboree.method.inference import DEFAULT_DRAWS
+from coroboree.method.statistics.inference import DEFAULT_DRAWS
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.pipeline.legacy_import import ImportResult
@@ -111,7 +111,7 @@ def agreements(store: Store, split: str = "all") -> list[SweepAgreement]:
     """``coro analyze --against-study``: every sweep of ours over the study's robots against the
     study's published sweep of the same Γ (both in the store); ``split`` "train" or "test":
     only the pairs whose learner is in that split (``study.pair_split``), on both sides."""
-    from coroboree.method.agreement import agreement
+    from coroboree.method.statistics.agreement import agreement
     from coroboree.study.pair_split import SPLITS, learner_split
 
     if split not in ("all", *SPLITS):

@@ -17,9 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from coroboree.method.analysis import FOOT_DRAGGER_INPUT, median_or_none
-from coroboree.method.crossed_bootstrap import DEFAULT_DRAWS, pair_grid, robot_counts
-from coroboree.method.decomposition import (
+from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT, median_or_none
+from coroboree.method.statistics.crossed_bootstrap import DEFAULT_DRAWS, pair_grid, robot_counts
+from coroboree.method.statistics.decomposition import (
     LEVEL,
     MIN_ROBOTS,
     kept_sweep,

@@ -18,7 +18,7 @@ from typing import Any
 import pyarrow as pa
 
 from coroboree.config import RunnerConfig
-from coroboree.method import analysis, inference
+from coroboree.method.statistics import analysis, inference
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord, JobSpec, Store, StoreError, job_spec

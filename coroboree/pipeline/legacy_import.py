@@ -172,7 +172,7 @@ def study_pairs(store: Store, gamma: float = 10.0) -> Any:
 
 def study_robot_ids(store: Store) -> list[str] | None:
     """The study's kept robots (mean input as a teacher > 0.5 in its own published table)."""
-    from coroboree.method.analysis import kept_robots
+    from coroboree.method.statistics.analysis import kept_robots
 
     df = study_pairs(store)
     return None if df is None else kept_robots(df)

@@ -1,8 +1,10 @@
-"""Which jobs a config implies, stage by stage: the one source for run, status and dag.
+"""Which jobs a config implies: the specs of each stage (``coroboree.pipeline.stages`` puts
+them in the graph that run, status and dag read) and the one pair spec ``coro pairs`` and
+``coro learn`` share.
 
-Later stages can only be planned once their inputs are done (the robots
-selected by evolution, the free runs that say which robots step), so each
-function plans as far as the store lets it be known and says why it stops.
+Later specs can only be made once their inputs are done (the robots selected by evolution,
+the free runs that say which robots step), so each function plans as far as the store lets
+it be known.
 """
 
 from __future__ import annotations
@@ -14,14 +16,11 @@ import numpy as np
 
 from coroboree.errors import CoroError
 from coroboree.method.social import ProtocolParams
-from coroboree.pipeline.analysis import analysis_spec
 from coroboree.pipeline.evolution import jobs as evo
-from coroboree.pipeline.robotsets import robots_in_store
-from coroboree.pipeline.social.freerun import FreeRuns, FreeRunSettings, free_runs, free_spec
-from coroboree.pipeline.social.pairs import pair_spec, sweep_spec, telling_trace_jobs
+from coroboree.pipeline.social.freerun import FreeRuns, FreeRunSettings, free_spec
+from coroboree.pipeline.social.pairs import pair_spec, sweep_spec
 from coroboree.robot.robot import Robot, robot_from_genes
 from coroboree.seeds import derive_seed
-from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store
 
 if TYPE_CHECKING:
@@ -278,157 +277,6 @@ class Stage:
 
 #: The branch of the calibrate and pair-fit stages (``coro calibrate``, ``coro fit-pairs``).
 CALIBRATION = "calibration"
-
-
-def calibration_stage(cfg: ExperimentConfig, store: Store) -> Stage | None:
-    """The config's calibrate jobs (``coro calibrate``), when it has a calibration space."""
-    from coroboree.pipeline.calibration import jobs as cal
-
-    if not any(cfg.calibration.space(m) for m in cal.MORPHS):
-        return None
-    robots = list(store.iter_records(schemas.LEGACY_ROBOTS.name))
-    study = list(store.iter_records(schemas.STUDY_FREE_RUNS.name))
-    if not robots or not study:
-        note = "known once 'coro calibrate' has read the study's free runs"
-        return Stage("calibrate", (), note, CALIBRATION)
-    chain = cal.calibration_chain(cfg, store, robots[0].key, study[0].key)
-    total = len(cfg.calibration.order) * cfg.calibration.rounds
-    note = "" if len(chain) == total else f"{total - len(chain)} more known once these are done"
-    return Stage("calibrate", tuple(chain), note, CALIBRATION)
-
-
-def import_stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
-    """The import of the study's published data (its robots, for a config that learns among
-    them; its sweeps, for the report's comparison) and the analysis of each imported sweep.
-    Nothing for a config of evolved robots when the data is not there."""
-    from coroboree.pipeline.legacy_import import import_specs
-    from coroboree.study.data import missing_data_hint
-
-    folder = cfg.robots.legacy_folder()
-    if not folder.is_dir():
-        if cfg.robots.source == "evolved":
-            return []
-        return [Stage("import-legacy", (), missing_data_hint(folder))]
-    specs = import_specs(folder)
-    out = [Stage("import-legacy", tuple(specs))]
-    for spec in specs[1:]:
-        rec = store.record(spec.kind, spec.key)
-        at = f"study Γ={spec.params['gamma']:g}"
-        known = () if rec is None else (analysis_spec(rec),)
-        out.append(Stage(f"analysis {at}", known, "" if known else "known once it is imported"))
-    return out
-
-
-def config_robots(cfg: ExperimentConfig, store: Store) -> list[Robot] | None:
-    """The robots the config's sweeps use (its ``ids`` of them, in that order, when it names
-    some), or None while they are not in the store (the evolved set before its robots job is
-    done, the study's before the import)."""
-    if cfg.robots.source == "evolved":
-        robots = evolved_robots(cfg, store)
-    else:
-        robots = robots_in_store(store, (schemas.LEGACY_ROBOTS.name,)) or None
-        if robots is not None and cfg.robots.source == "study" and not cfg.robots.ids:
-            from coroboree.pipeline.legacy_import import study_robot_ids
-
-            kept = set(study_robot_ids(store) or ())
-            robots = [r for r in robots if r.robot_id in kept] or None
-    if robots is None or not cfg.robots.ids:
-        return robots
-    by_id = {r.robot_id: r for r in robots}
-    unknown = [i for i in cfg.robots.ids if i not in by_id]
-    if unknown:
-        raise CoroError(
-            f"robots.ids: {', '.join(unknown)} not among the {cfg.robots.source} robots "
-            f"({', '.join(sorted(by_id)[:4])}, …)"
-        )
-    return [by_id[i] for i in cfg.robots.ids]
-
-
-@dataclass(frozen=True)
-class FreeRunPlan:
-    """The free runs of a robot set: every record-free job (the learners', and the teachers'
-    where they run on other bodies) and what the store holds of each side."""
-
-    specs: tuple[JobSpec, ...]
-    learners: FreeRuns
-    teachers: FreeRuns
-
-    @property
-    def complete(self) -> bool:
-        return self.learners.complete and self.teachers.complete
-
-    @property
-    def kept(self) -> list[Robot]:
-        return kept_pair_robots(self.teachers, self.learners)
-
-
-def free_run_plan(cfg: ExperimentConfig, store: Store, robots: list[Robot]) -> FreeRunPlan:
-    """The free runs of ``robots`` on the config's bodies (and the teachers' bodies)."""
-    specs = free_specs(cfg, robots)
-    teacher_specs = free_specs(cfg, robots, teachers=True) if split_bodies(cfg) else specs
-    both = {s.key: s for s in (*specs.values(), *teacher_specs.values())}
-    learners = free_runs(store, robots, specs)
-    teachers = free_runs(store, robots, teacher_specs) if split_bodies(cfg) else learners
-    return FreeRunPlan(tuple(both.values()), learners, teachers)
-
-
-def evolution_stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
-    """evolve → reevaluate → select → filter-evolve → robots, as far as known."""
-    plan = evolution_plan(cfg, store)
-    known = "" if plan.robots is not None else "known once every run is selected"
-    return [
-        Stage("evolve", plan.evolve),
-        Stage("reevaluate", plan.reevaluate),
-        Stage("select", plan.select),
-        Stage("filter-evolve", plan.filters, known),
-        Stage("robots", (plan.robots,) if plan.robots else (), known),
-    ]
-
-
-def sweep_stages(
-    cfg: ExperimentConfig, store: Store, free: FreeRunPlan, gamma: float, variant: str
-) -> list[Stage]:
-    """One Γ and learned-stage variant: its pairs, the sweep gathering them, the traces of
-    its telling pairs and its analysis (the last two known once the sweep is done)."""
-    keep = teacher_keep(cfg, store, free.teachers)
-    pairs = pair_specs(cfg, free.teachers, gamma, free.learners, keep, variant)
-    at = sweep_label(cfg, gamma, variant)
-    out = [Stage(f"pairs {at}", tuple(p.spec for p in pairs))]
-    if not pairs:
-        return out
-    sweep = sweep_for(cfg, gamma, pairs)
-    out.append(Stage(f"pair-sweep {at}", (sweep,)))
-    rec = store.record(sweep.kind, sweep.key)
-    note = "" if rec is not None else "known once the sweep is done"
-    traces = () if rec is None else tuple(j.spec for j in telling_trace_jobs(store, rec))
-    out.append(Stage(f"pair-traces {at}", traces, note))
-    out.append(Stage(f"analysis {at}", () if rec is None else (analysis_spec(rec),), note))
-    return out
-
-
-def stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
-    """Every stage of the config's pipeline with the jobs the store lets be known."""
-    out: list[Stage] = []
-    calibration = calibration_stage(cfg, store)
-    if calibration is not None:
-        out.append(calibration)
-    out += import_stages(cfg, store)
-    if cfg.robots.source == "evolved":
-        out += evolution_stages(cfg, store)
-    robots = config_robots(cfg, store)
-    if robots is None:
-        for name in ("record-free", "pairs", "pair-sweep"):
-            out.append(Stage(name, (), "known once the robots are"))
-        return out
-    free = free_run_plan(cfg, store, robots)
-    out.append(Stage("record-free", free.specs))
-    if not free.complete:
-        out.append(Stage("pairs", (), "known once every free run is done"))
-        return out
-    for gamma in cfg.protocol.gammas:
-        for variant in cfg.protocol.learned_stages:
-            out += sweep_stages(cfg, store, free, gamma, variant)
-    return out
 
 
 def sweep_label(cfg: ExperimentConfig, gamma: float, learned_stage: str) -> str:

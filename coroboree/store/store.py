@@ -24,14 +24,13 @@ writers of the same job cannot mix their files. This layout is known only in
 
 The pieces: ``keys`` (JobSpec and the key), ``record`` (JobRecord, StoreError),
 ``files`` (hashes, signatures, atomic writes), ``writing`` (staging a job),
-``state`` (the state record),
-``explain`` (``coro why``); this module re-exports their names.
+``state`` and ``snapshot`` (the state record), ``failures`` (failure records and
+checkpoints), ``explain`` (``coro why``); this module re-exports their names.
 """
 
 from __future__ import annotations
 
 import contextlib
-import json
 import os
 import shutil
 from collections.abc import Iterable, Iterator, Mapping
@@ -42,13 +41,12 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from coroboree.store import explain as _explain
+from coroboree.store.failures import Checkpoints, FailureRecords
 from coroboree.store.files import (
     check_root,
     file_signature,
-    replace_bytes,
     sha256_file,
     temp_name,
-    write_json,
 )
 from coroboree.store.keys import SCHEMA_VERSION, JobSpec, canonical_json, job_spec
 from coroboree.store.record import JobRecord, StoreError, read_record
@@ -83,7 +81,7 @@ def resolve_root(store: str | os.PathLike[str] | None) -> Path:
     return Path(os.environ.get(STORE_ENV) or DEFAULT_STORE)
 
 
-class Store:
+class Store(FailureRecords, Checkpoints):
     """A store root on disk. Creating it creates nothing until the first write."""
 
     def __init__(self, root: str | os.PathLike[str] | None = None) -> None:
@@ -99,27 +97,9 @@ class Store:
         """``job_dir`` as a str, for the many-job paths."""
         return os.path.join(self.root, "jobs", kind, key[:2], key)
 
-    def failed_path(self, kind: str, key: str) -> Path:
-        return self.root / "failed" / kind / f"{key}.json"
-
     def state_path(self, kind: str) -> Path:
         """The state record of ``kind`` (``coroboree.store.state``)."""
         return self._states.path(kind)
-
-    def checkpoint_dir(self, kind: str, key: str) -> Path:
-        """Where a long job keeps its checkpoints until it is done."""
-        return self.root / "checkpoints" / kind / key
-
-    def write_checkpoint(self, kind: str, key: str, name: str, data: bytes) -> Path:
-        """Write ``data`` atomically as checkpoint file ``name`` of a job."""
-        folder = self.checkpoint_dir(kind, key)
-        folder.mkdir(parents=True, exist_ok=True)
-        path = folder / name
-        replace_bytes(path, data)
-        return path
-
-    def clear_checkpoints(self, kind: str, key: str) -> None:
-        shutil.rmtree(self.checkpoint_dir(kind, key), ignore_errors=True)
 
     # Reading -----------------------------------------------------------
     def _load_record(self, kind: str, key: str) -> JobRecord | None:
@@ -369,18 +349,6 @@ class Store:
         os.replace(path, dest)
         return dest
 
-    def record_failure(self, spec: JobSpec, error: str) -> Path:
-        """Record that ``spec`` raised ``error``; it stays not done."""
-        path = self.failed_path(spec.kind, spec.key)
-        path.parent.mkdir(parents=True, exist_ok=True)
-        write_json(path, {"key": spec.key, "ingredients": spec.ingredients(), "error": error})
-        return path
-
-    def clear_failure(self, spec: JobSpec) -> None:
-        path = self.failed_path(spec.kind, spec.key)
-        if path.exists():
-            path.unlink(missing_ok=True)
-
     def kinds(self) -> list[str]:
         """Job kinds that have a folder (done or failed jobs) in the store."""
         names = set()
@@ -389,25 +357,6 @@ class Store:
             if base.is_dir():
                 names |= {p.name for p in base.iterdir() if p.is_dir()}
         return sorted(names)
-
-    def failure_message(self, spec: JobSpec) -> str:
-        """The first line of the recorded error of a failed job ('' if none is recorded)."""
-        for rec in self.failures(spec.kind):
-            if rec.get("key") == spec.key:
-                return str(rec.get("error", "")).splitlines()[0]
-        return ""
-
-    def failures(self, kind: str) -> list[dict[str, Any]]:
-        base = self.root / "failed" / kind
-        if not base.is_dir():
-            return []
-        out = []
-        for p in sorted(base.glob("*.json")):
-            try:
-                out.append(json.loads(p.read_text()))
-            except (OSError, ValueError):
-                continue
-        return out
 
     # Summaries -----------------------------------------------------------
     def summary(self, verify: bool = False) -> list[dict[str, Any]]:

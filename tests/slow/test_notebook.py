@@ -11,7 +11,7 @@ import re
 import pytest
 
 from coroboree import api
-from coroboree.method import decomposition as dm
+from coroboree.method.statistics import decomposition as dm
 from coroboree.store.store import Store
 from tests.conftest import REPO
 

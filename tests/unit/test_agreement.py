@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from coroboree.method.agreement import agreement, agreement_lines, side_measures
+from coroboree.method.statistics.agreement import agreement, agreement_lines, side_measures
 
 ROBOTS = [f"quad_{i:02d}" for i in range(6)] + [f"hex_{i:02d}" for i in range(6)]
 

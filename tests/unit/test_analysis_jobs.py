@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from coroboree import api
-from coroboree.method import analysis
+from coroboree.method.statistics import analysis
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.social import pairs as pair_jobs
 from coroboree.store import schemas

@@ -11,11 +11,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from coroboree.method import analysis
-from coroboree.method import crossed_bootstrap as cb
-from coroboree.method import crossed_model as cm
-from coroboree.method import decomposition as dm
-from coroboree.method import inference as inf
+from coroboree.method.statistics import analysis
+from coroboree.method.statistics import crossed_bootstrap as cb
+from coroboree.method.statistics import crossed_model as cm
+from coroboree.method.statistics import decomposition as dm
+from coroboree.method.statistics import inference as inf
 
 # --- synthetic sweeps ---------------------------------------------------------------------
 

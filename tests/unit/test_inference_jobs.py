@@ -11,8 +11,8 @@ import pandas as pd
 import pytest
 
 from coroboree import api
-from coroboree.method import decomposition as dm
-from coroboree.method import inference as inf
+from coroboree.method.statistics import decomposition as dm
+from coroboree.method.statistics import inference as inf
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.store import schemas
 from coroboree.store import sql as store_sql

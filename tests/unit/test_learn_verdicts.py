@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from coroboree.cli.commands.robot import verdict_lines
 
-from coroboree.method.analysis import success
+from coroboree.method.statistics.analysis import success
 
 
 def _row(rng: np.random.Generator) -> dict[str, float]:

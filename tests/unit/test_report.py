@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from coroboree.api import build_report
-from coroboree.method import analysis
+from coroboree.method.statistics import analysis
 from coroboree.pipeline.social.pairs import pair_trace_table
 from coroboree.report import figures
 from coroboree.report.labels import fmt_stat

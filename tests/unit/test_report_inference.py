@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from coroboree.api import build_report
-from coroboree.method import decomposition as dm
+from coroboree.method.statistics import decomposition as dm
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.report.figures import gamma as figures_gamma
 from coroboree.report.figures import paired as figures_paired

@@ -10,7 +10,7 @@ import pytest
 
 from coroboree.api import build_report
 from coroboree.method import keeping as kp
-from coroboree.method.decomposition import sample_masks
+from coroboree.method.statistics.decomposition import sample_masks
 from coroboree.store.store import Store
 from tests.unit.test_inference import synthetic_sweep
 from tests.unit.test_report import check_report

@@ -343,7 +343,7 @@ def test_the_snapshots_digests_are_the_scalar_digest():
     """The digests a snapshot computes with NumPy are those its check computes per stat."""
     import numpy as np
 
-    from coroboree.store.state import _digests, digest
+    from coroboree.store.snapshot import _digests, digest
 
     rng = np.random.default_rng(0)
     sigs = rng.integers(-(2**62), 2**62, size=(50, 4), dtype=np.int64)

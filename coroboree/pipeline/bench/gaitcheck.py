@@ -15,7 +15,8 @@ import numpy as np
 
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
-from coroboree.method import analysis, equivalence
+from coroboree.method import equivalence
+from coroboree.method.statistics import analysis
 from coroboree.pipeline import plan
 from coroboree.pipeline.bench.frames import with_physics
 from coroboree.pipeline.jobs import SILENT, Job, Progress, run_jobs

@@ -27,7 +27,7 @@ import pyarrow as pa
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
 from coroboree.method import pair_fit as method
-from coroboree.method.agreement import side_measures
+from coroboree.method.statistics.agreement import side_measures
 from coroboree.pipeline import plan
 from coroboree.pipeline.calibration.problem import flat_params
 from coroboree.pipeline.jobs import SILENT, Job, Progress, run_jobs

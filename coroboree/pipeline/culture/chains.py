@@ -13,8 +13,9 @@ from typing import Any
 import pyarrow as pa
 
 from coroboree.config import ExperimentConfig
-from coroboree.method import analysis, culture, metrics
+from coroboree.method import culture, metrics
 from coroboree.method.social import ProtocolParams, teacher_input
+from coroboree.method.statistics import analysis
 from coroboree.pipeline.culture.learning import (
     filter_decay,
     free_signal,

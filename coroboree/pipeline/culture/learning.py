@@ -10,8 +10,9 @@ from typing import Any
 
 import numpy as np
 
-from coroboree.method import analysis, metrics
+from coroboree.method import metrics
 from coroboree.method.social import ProtocolParams
+from coroboree.method.statistics import analysis
 from coroboree.pipeline.social.freerun import job_robot, load_free
 from coroboree.pipeline.social.pairs import pair_spec
 from coroboree.pipeline.social.teachers import FREE

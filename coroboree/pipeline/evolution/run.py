@@ -1,5 +1,5 @@
 """The evolution stages on their own (coro evolve, select, filter-evolve): the engine run over
-the evolution part of the graph (``plan.evolution_stages``) and only the named stages of it.
+the evolution part of the graph (``stages.evolution_stages``) and only the named stages of it.
 
 Each stage's runs proceed side by side (:mod:`coroboree.pipeline.engine`), their evaluations
 on one pool of the config's workers; a failed job ends the command with a
@@ -12,7 +12,7 @@ from typing import Any
 
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
-from coroboree.pipeline import engine, plan
+from coroboree.pipeline import engine, plan, stages
 from coroboree.pipeline.jobs import SILENT, Progress, RunReport, must_succeed
 from coroboree.store.store import Store
 
@@ -26,7 +26,7 @@ def run_stages(
 ) -> list[RunReport]:
     """The engine over the evolution stages ``names``; their reports in that order."""
     graph = engine.run_graph(
-        cfg, store, plan.evolution_stages, resume, progress, only=lambda s: s.name in names
+        cfg, store, stages.evolution_stages, resume, progress, only=lambda s: s.name in names
     )
     return [must_succeed(graph.report(name)) for name in names]
 

@@ -19,8 +19,8 @@ import pyarrow as pa
 
 from coroboree.config import RunnerConfig
 from coroboree.errors import CoroError
-from coroboree.method import analysis
 from coroboree.method.social import ProtocolParams, StageRun, pair_measures, run_pair
+from coroboree.method.statistics import analysis
 from coroboree.pipeline.jobs import Job, RunReport, run_jobs
 from coroboree.pipeline.social.freerun import job_body, job_robot, load_free
 from coroboree.pipeline.social.teachers import FREE, Teacher, learned_signal_table, load_teacher

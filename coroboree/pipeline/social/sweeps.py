@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from coroboree.config import RunnerConfig
-from coroboree.method import analysis
+from coroboree.method.statistics import analysis
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
 from coroboree.pipeline.social.pairs import (

@@ -25,9 +25,9 @@ import pandas as pd
 import pyarrow as pa
 
 from coroboree.errors import CoroError
-from coroboree.method import analysis
 from coroboree.method import sound as audio
 from coroboree.method.social import ProtocolParams
+from coroboree.method.statistics import analysis
 from coroboree.pipeline.jobs import SILENT, Job, Progress
 from coroboree.pipeline.social.pairs import compute_pair, pair_spec
 from coroboree.pipeline.social.teachers import SOUND

@@ -13,8 +13,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from coroboree.method.analysis import FOOT_DRAGGER_INPUT
-from coroboree.method.decomposition import (
+from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
+from coroboree.method.statistics.decomposition import (
     InferenceError,
     kept_sweep,
     numeric_column,

@@ -12,7 +12,7 @@ from matplotlib.colors import Normalize
 from matplotlib.ticker import LogLocator
 from mpl_toolkits.axes_grid1 import make_axes_locatable
 
-from coroboree.method import analysis
+from coroboree.method.statistics import analysis
 from coroboree.report.figures.table import Skipped, column, finite
 from coroboree.report.style import colormap, figure, note, panel_label, save
 

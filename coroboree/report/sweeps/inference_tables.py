@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from coroboree.method.crossed_bootstrap import BOOTSTRAP_STATISTICS
+from coroboree.method.statistics.crossed_bootstrap import BOOTSTRAP_STATISTICS
 from coroboree.report.figures import paired as figures_paired
 from coroboree.report.render import Renderer
 from coroboree.report.sweeps.sweep import Sweep

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from coroboree.method import keeping as kp
-from coroboree.method.decomposition import InferenceError
+from coroboree.method.statistics.decomposition import InferenceError
 from coroboree.report.culture.chains import ChainSet
 from coroboree.report.style import figure, panel_label, save
 from coroboree.report.sweeps.sweep import Sweep

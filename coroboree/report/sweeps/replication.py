@@ -18,7 +18,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import ks_2samp, spearmanr
 
-from coroboree.method import analysis
+from coroboree.method.statistics import analysis
 from coroboree.report.style import COLORS, figure, note, save
 from coroboree.store import schemas
 

@@ -8,7 +8,7 @@ from collections.abc import Mapping
 
 import pandas as pd
 
-from coroboree.method import analysis
+from coroboree.method.statistics import analysis
 from coroboree.report import figures
 from coroboree.report.figures.pairplot import plot_pair
 from coroboree.report.render import Renderer

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from coroboree.method import analysis
+from coroboree.method.statistics import analysis
 from coroboree.report import figures
 from coroboree.report.labels import FOOTNOTES, STAT_LABELS, fmt_stat
 from coroboree.report.render import Renderer

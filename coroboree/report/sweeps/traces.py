@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from coroboree.method import analysis
+from coroboree.method.statistics import analysis
 from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.template import esc
 from coroboree.store.store import JobRecord, Store, StoreError

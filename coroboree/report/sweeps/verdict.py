@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from coroboree.method.crossed_bootstrap import BOOTSTRAP_STATISTICS
+from coroboree.method.statistics.crossed_bootstrap import BOOTSTRAP_STATISTICS
 from coroboree.report.labels import FOOTNOTES
 from coroboree.report.sweeps.inference_tables import (
     MIXED_ROWS,

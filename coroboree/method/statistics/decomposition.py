@@ -27,7 +27,7 @@ import pandas as pd
 from scipy.stats import wilcoxon
 
 from coroboree.errors import CoroError
-from coroboree.method.analysis import (
+from coroboree.method.statistics.analysis import (
     FOOT_DRAGGER_INPUT,
     kept_pairs,
     median_or_none,

@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from coroboree.method.analysis import FOOT_DRAGGER_INPUT
-from coroboree.method.decomposition import (
+from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
+from coroboree.method.statistics.decomposition import (
     LEVEL,
     MIN_ROBOTS,
     InferenceError,

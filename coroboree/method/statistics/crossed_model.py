@@ -19,8 +19,8 @@ import numpy as np
 import pandas as pd
 from scipy.stats import norm
 
-from coroboree.method.analysis import FOOT_DRAGGER_INPUT
-from coroboree.method.decomposition import (
+from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
+from coroboree.method.statistics.decomposition import (
     LEVEL,
     MIN_ROBOTS,
     kept_sweep,

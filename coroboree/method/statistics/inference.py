@@ -31,8 +31,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from coroboree.method.analysis import FOOT_DRAGGER_INPUT
-from coroboree.method.crossed_bootstrap import (
+from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
+from coroboree.method.statistics.crossed_bootstrap import (
     BOOTSTRAP_KEYS,
     BOOTSTRAP_STATISTICS,
     DEFAULT_DRAWS,
@@ -40,8 +40,8 @@ from coroboree.method.crossed_bootstrap import (
     Interval,
     crossed_bootstrap,
 )
-from coroboree.method.crossed_model import MixedModelResult, crossed_model
-from coroboree.method.decomposition import (
+from coroboree.method.statistics.crossed_model import MixedModelResult, crossed_model
+from coroboree.method.statistics.decomposition import (
     LEVEL,
     MIN_ROBOTS,
     PAPER_TEST,

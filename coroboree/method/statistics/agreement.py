@@ -15,7 +15,7 @@ import numpy as np
 import pandas as pd
 from scipy.stats import spearmanr
 
-from coroboree.method.analysis import kept_pairs, kept_robots, sweep_statistics
+from coroboree.method.statistics.analysis import kept_pairs, kept_robots, sweep_statistics
 
 # The rows of the agreement table: (key, label).
 SIDE_MEASURES = (
