@@ -9,6 +9,8 @@ from typing import Any
 
 import typer
 
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
+
 
 def echo(line: str = "") -> None:
     """One line to stdout."""
@@ -43,7 +45,7 @@ def free_table(free: Any) -> None:
             f"{s['stability']:6.3f} {s['forward_m']:10.2f}  {steps}{flag}"
         )
     echo(
-        f"{len(free.kept)} of {len(free.robots)} robots step (mean input > 0.5); {len(free.draggers)} foot-dragger(s) left out"
+        f"{len(free.stepping)} of {len(free.robots)} robots step (mean input > {FOOT_DRAGGER_INPUT:g}); {len(free.draggers)} foot-dragger(s) left out"
     )
 
 

@@ -1,10 +1,13 @@
 """The paper's scale on 16, 64 and 256 workers, from measured task times and overheads.
 
-    python scripts/bench_projection.py --scale docs/figures/scale --validate
+    python scripts/bench_projection.py --validate
+    python scripts/bench_projection.py --reuse-samples --out docs/figures/scale
 
-Reads what ``scripts/bench_scale.py`` measured in the ``--scale`` folder (``overhead_1k.json``,
-``overhead_10k.json``: per-job overhead of store-writing pair jobs; ``dispatch.json``: per-task
-overhead of evaluation tasks; ``dispatch_serial.json``: the serial cost per task), times
+Reads what ``scripts/bench_scale.py`` measured in the ``--scale`` folder (default
+docs/figures/scale, the summaries kept in the repository; or its raw output, bench-out/scale):
+``overhead_1k.json``, ``overhead_10k.json``: per-job overhead of store-writing pair jobs;
+``dispatch.json``: per-task overhead of evaluation tasks; ``dispatch_serial.json``: the serial
+cost per task. It times
 samples of the paper's own tasks in this process (``configs/paper.toml``: locomotion
 individuals of 3 evaluations × 3 stages × 10 s, filter individuals of 4 episodes × 30 s on a
 study robot, pair jobs of the 60 s protocol), and projects each part of the study with the
@@ -12,7 +15,11 @@ model of :mod:`coroboree.pipeline.bench.scale_model` (one run after another, a g
 its slowest evaluation). Overheads measured with up to 16 workers are used unchanged beyond 16
 (an extrapolation). ``--validate`` also runs two whole paper-scale generations per body on the
 local workers (``coro bench generation``'s code) and prints them beside the model's 2-worker
-figure. Writes ``projection.json`` and ``projection.png`` into the ``--scale`` folder.
+figure. ``--reuse-samples`` takes the task times of ``--scale``'s ``projection.json`` instead
+of timing them. The model's check against the runs of cheap pair jobs needs their per-job
+times, which only the raw files hold (``--scale`` itself, or ``--raw``, default
+bench-out/scale); without them it repeats the check of ``--scale``'s ``projection.json``. Writes ``projection.json``, ``projection.png`` and ``store.png`` into
+``--out`` (default bench-out/scale, ignored by git; docs/figures/scale for the docs' figures).
 """
 
 from __future__ import annotations
@@ -226,10 +233,18 @@ def overheads(scale: Path) -> dict[str, dict[int, Overheads]]:
     return out
 
 
-def check(scale: Path, costs: dict[str, dict[int, Overheads]]) -> list[dict]:
+def check(
+    scale: Path, costs: dict[str, dict[int, Overheads]], raw: Path | None = None
+) -> tuple[list[dict], bool]:
     """The model's wall time of each measured run of cheap pair jobs (bench_scale.py overhead)
-    on this machine's cores, against the measured wall."""
-    out = []
+    on this machine's cores, against the measured wall. A run of a summary (no per-job times)
+    takes them from the same run in ``raw``'s file of that name, else has the row that
+    ``scale``'s projection.json stored for it (then the second value is True)."""
+    stored = {}
+    if (scale / "projection.json").exists():
+        rows = _read(scale, "projection.json").get("check", [])
+        stored = {(r["backend"], r["workers"], r["jobs"]): r for r in rows}
+    out, reused = [], False
     for name in ("overhead_1k.json", "overhead_10k.json"):
         if not (scale / name).exists():
             continue
@@ -238,8 +253,14 @@ def check(scale: Path, costs: dict[str, dict[int, Overheads]]) -> list[dict]:
             backend, w = run["backend"], run["workers"]
             if backend not in costs:
                 continue
+            compute = run.get("compute_s") or _per_job(raw, name, run)
+            if compute is None:
+                if (backend, w, data["jobs"]) in stored:
+                    out.append(stored[backend, w, data["jobs"]])
+                    reused = True
+                continue
             # the run's own jobs' compute (CPU seconds where they ran), in their order
-            stage = Stage("check", 1, data["jobs"], tuple(run["compute_s"]), jobs=True)
+            stage = Stage("check", 1, data["jobs"], tuple(compute), jobs=True)
             stage = batched(stage, backend, w)
             measured = costs[backend]
             c = measured[max((k for k in measured if k <= w), default=min(measured))]
@@ -254,7 +275,18 @@ def check(scale: Path, costs: dict[str, dict[int, Overheads]]) -> list[dict]:
                     "ratio": model / run["wall_s"],
                 }
             )
-    return out
+    return out, reused
+
+
+def _per_job(raw: Path | None, name: str, run: dict) -> list[float] | None:
+    """The per-job compute of a summary's ``run`` from the raw file it was made from."""
+    if raw is None or not (raw / name).exists():
+        return None
+    for r in _read(raw, name)["runs"]:
+        same = all(r.get(k) == run[k] for k in ("backend", "workers", "jobs", "wall_s"))
+        if same and "compute_s" in r:
+            return r["compute_s"]
+    return None
 
 
 def _wall_ms(row: dict, cores: int) -> float:
@@ -449,12 +481,31 @@ def validate(samples: dict[str, list[float]]) -> dict[str, list[float]]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--scale", type=Path, default=REPO / "docs" / "figures" / "scale")
+    parser.add_argument(
+        "--scale",
+        type=Path,
+        default=REPO / "docs" / "figures" / "scale",
+        help="bench_scale.py's measurements (default: docs/figures/scale)",
+    )
+    parser.add_argument(
+        "--raw",
+        type=Path,
+        default=REPO / "bench-out" / "scale",
+        help="bench_scale.py's raw files, for the per-job times (default: bench-out/scale)",
+    )
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=REPO / "bench-out" / "scale",
+        help="where to write projection.json and the figures (default: bench-out/scale)",
+    )
     parser.add_argument("--samples", type=int, default=40, help="tasks timed per part")
     parser.add_argument("--legacy", type=Path, default=REPO.parent / "shared" / "legacy")
     parser.add_argument("--validate", action="store_true")
     parser.add_argument(
-        "--reuse-samples", action="store_true", help="the task times of the last projection.json"
+        "--reuse-samples",
+        action="store_true",
+        help="the task times of the projection.json in --scale",
     )
     args = parser.parse_args(argv)
     costs = overheads(args.scale)
@@ -506,8 +557,10 @@ def main(argv: list[str] | None = None) -> int:
                 f"{backend:8s} {w:>7s} {row['total_h']:16.2f} {eng:8.2f} {row['useful_h']:14.2f} "
                 f"{eng / row['useful_h']:12.2f} {gq:10.1f} / {gh:<9.1f} {sweep:9.2f}"
             )
-    checked = check(args.scale, costs)
+    checked, reused = check(args.scale, costs, args.raw)
     print("\nthe model against measured runs of cheap pair jobs on this machine:")
+    if reused:
+        print(f"  (as stored in {args.scale / 'projection.json'}: no per-job times in {args.raw})")
     for row in checked:
         print(
             f"  {row['backend']}:{row['workers']:<3d} {row['jobs']:>6,d} jobs: measured "
@@ -524,10 +577,11 @@ def main(argv: list[str] | None = None) -> int:
                 f"validation {morph}: measured generations {measured[morph]} s on 2 loky "
                 f"workers; model {model:.1f} s"
             )
-    (args.scale / "projection.json").write_text(json.dumps(result, indent=1) + "\n")
-    figure(args.scale, table, args.scale / "projection.png")
-    result["store"] = store_figure(args.scale, args.scale / "store.png")
-    print(f"wrote {args.scale / 'projection.json'} and projection.png")
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "projection.json").write_text(json.dumps(result, indent=1) + "\n")
+    figure(args.scale, table, args.out / "projection.png")
+    result["store"] = store_figure(args.scale, args.out / "store.png")
+    print(f"wrote {args.out / 'projection.json'}, projection.png and store.png")
     return 0
 
 

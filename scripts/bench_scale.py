@@ -25,8 +25,11 @@ the evolution's evaluations — per ``BACKEND:WORKERS``; overhead per task is
 
 ``--slurm-node`` starts a single-node Slurm in a temporary folder for the slurm runs
 (``scripts/slurm_node.py``; root and ``scripts/install_slurm.sh``); otherwise slurm runs use
-the cluster that ``SLURM_CONF`` or the default configuration names. ``--json PATH`` writes
-every measurement; ``project`` (scripts/bench_projection.py) reads it.
+the cluster that ``SLURM_CONF`` or the default configuration names. Every measurement, the
+per-job times included, goes to ``--json PATH`` (default ``bench-out/scale/NAME.json``, an
+ignored folder: ``dispatch``, ``dispatch_serial`` for ``--sleep 0``, ``overhead_1k``, …);
+``--summary PATH`` also writes it without the per-job times, the form docs/figures/scale/ keeps.
+scripts/bench_projection.py reads either form.
 """
 
 from __future__ import annotations
@@ -52,6 +55,21 @@ from coroboree.store.store import Store
 
 REPO = Path(__file__).resolve().parents[1]
 CORES = os.cpu_count() or 1
+RAW = REPO / "bench-out" / "scale"  # the raw measurements (ignored by git)
+PER_JOB = ("compute_s", "done_times_s")  # a run's per-job times: raw only
+
+
+def default_name(what: str, jobs: int, sleep: float) -> str:
+    """The file name of a measurement, as docs/figures/scale/ names them."""
+    if what == "dispatch":
+        return "dispatch.json" if sleep > 0 else "dispatch_serial.json"
+    return f"overhead_{jobs // 1000}k.json" if jobs % 1000 == 0 else f"overhead_{jobs}.json"
+
+
+def summary(result: dict[str, Any]) -> dict[str, Any]:
+    """A measurement without its runs' per-job times (what the docs cite and the figures draw)."""
+    runs = [{k: v for k, v in r.items() if k not in PER_JOB} for r in result["runs"]]
+    return {**result, "runs": runs}
 
 
 def _runs(text: str) -> list[tuple[str, int]]:
@@ -226,8 +244,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--sleep", type=float, default=0.05, help="seconds per task (dispatch)")
     parser.add_argument("--legacy", type=Path, default=REPO.parent / "shared" / "legacy")
     parser.add_argument("--slurm-node", action="store_true", help="start a local Slurm")
-    parser.add_argument("--json", type=Path, help="write the measurements here")
+    parser.add_argument(
+        "--json", type=Path, help="write the measurements here (default: bench-out/scale/NAME.json)"
+    )
+    parser.add_argument("--summary", type=Path, help="also write them without per-job times")
     args = parser.parse_args(argv)
+    args.json = args.json or RAW / default_name(args.what, args.jobs, args.sleep)
     signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))  # stop the local Slurm on kill
     runs = _runs(args.runs)
     work = Path(tempfile.mkdtemp(prefix="bench_scale_"))
@@ -282,9 +304,11 @@ def main(argv: list[str] | None = None) -> int:
         finally:
             if node is not None:
                 node.__exit__(None, None, None)
-        if args.json:
-            args.json.parent.mkdir(parents=True, exist_ok=True)
-            args.json.write_text(json.dumps(result, indent=1) + "\n")
+        for path, doc in ((args.json, result), (args.summary, summary(result))):
+            if path is not None:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                path.write_text(json.dumps(doc, indent=1) + "\n")
+                print(f"wrote {path}")
     finally:
         shutil.rmtree(work, ignore_errors=True)
     return 0

@@ -10,9 +10,9 @@ only MuJoCo's time step changed), the 15 ms bodies at 15 ms and at 5 ms, and the
 stand-in (no physics, no tilt). Per pair the sync stage's stability, success (the analysis
 rule: d(x_S, x_F) > d(x_S, z_T), against the learner's free run in the same condition) and the
 tilt the CPG feeds back; the controller's seeds are the same in every condition. With STORE
-holding both Γ = 10 sweeps (``coro pairs configs/study.toml`` and ``configs/study-fast.toml``),
-the sweeps' per-learner numbers are tabulated too. Writes ``diagnosis.json`` and the figures to
-``--out``; docs/timestep.md reads them.
+holding both Γ = 10 sweeps (``coro pairs configs/study.toml`` and
+``configs/experimental/study-fast.toml``), the sweeps' per-learner numbers are tabulated too.
+Writes ``diagnosis.json`` and the figures to ``--out``; docs/timestep.md reads them.
 """
 
 from __future__ import annotations
@@ -40,7 +40,7 @@ from coroboree.robot.robot import Robot, assemble
 from coroboree.robot.sim.episode import Trajectory, run_episode
 from coroboree.store.store import Store
 
-FIVE, FIFTEEN = "configs/study.toml", "configs/study-fast.toml"
+FIVE, FIFTEEN = "configs/study.toml", "configs/experimental/study-fast.toml"
 #: the teacher signals: the teachers' free runs on these bodies (at their own time step)
 SOURCES = {"5 ms teachers": (FIVE, 0.005), "15 ms teachers": (FIFTEEN, 0.015)}
 #: condition → (the learner's bodies, MuJoCo time step in s or None: the stand-in, teachers)

@@ -24,6 +24,8 @@ from coroboree.cli.commands import bench_output as out
 from coroboree.cli.progress import TqdmProgress
 from typer.core import TyperGroup
 
+from coroboree.study.paper import PAPER_GAMMA
+
 UNKNOWN = "unknown benchmark {!r}; expected 'bodies', 'pairs', 'evolve', 'generation' or 'gaits'"
 
 
@@ -186,7 +188,7 @@ def bench_gaits(
             help="A candidate body setting [quad.|hex.]field=value (repeat), e.g. timestep=0.0075 or collision=feet: checked that it keeps the gaits."
         ),
     ] = None,
-    gamma: Annotated[float, typer.Option(help="Γ of the compared pair sweeps.")] = 10.0,
+    gamma: Annotated[float, typer.Option(help="Γ of the compared pair sweeps.")] = PAPER_GAMMA,
     replicates: Annotated[int, typer.Option(help="Replicate free runs and sweeps per side.")] = 3,
     pair_robots: Annotated[
         int,

@@ -28,7 +28,7 @@ def calibrate(
         Path | None,
         typer.Option(
             "--write",
-            help="Where to write the calibrated bodies (default: the file CONFIG's bodies_from names, else calibrated.toml, beside CONFIG).",
+            help="Where to write the calibrated bodies (default: the file CONFIG's bodies_from names, relative to CONFIG; else calibrated.toml in the bodies/ folder of CONFIG's configs, or beside CONFIG).",
             show_default=False,
         ),
     ] = None,
@@ -108,7 +108,7 @@ def fit_pairs(
         Path | None,
         typer.Option(
             "--write",
-            help="Where to write the fitted bodies (default: the file CONFIG's bodies_from names, beside CONFIG).",
+            help="Where to write the fitted bodies (default: the file CONFIG's bodies_from names, relative to CONFIG).",
             show_default=False,
         ),
     ] = None,

@@ -116,16 +116,40 @@ def store_summary(root: Any, rows: list[dict[str, Any]]) -> None:
         echo(f"{row['kind']:16s} {row['done']:6d} {row['corrupt']:8d} {row['failed']:7d}")
 
 
+#: What each branch of a config is, for the line above its stages.
+BRANCHES = {
+    "calibration": "not part of 'coro run': the config reads its results from a [bodies] "
+    "file; 'coro calibrate' and 'coro fit-pairs' run it",
+}
+
+
+def by_branch(rows: list[dict[str, Any]]) -> list[tuple[str, list[dict[str, Any]]]]:
+    """The run's stages first (branch ''), then each branch's, in the order they appear."""
+    out: dict[str, list[dict[str, Any]]] = {"": []}
+    for row in rows:
+        out.setdefault(row.get("branch", ""), []).append(row)
+    return [(b, rs) for b, rs in out.items() if rs or not b]
+
+
+def branch_line(branch: str) -> str:
+    return f"branch {branch} ({BRANCHES.get(branch, 'not part of coro run')}):"
+
+
 def pipeline_status(name: str, root: Any, rows: list[dict[str, Any]]) -> None:
-    """``coro status CONFIG``: per stage its jobs, done, missing, failed and corrupt."""
+    """``coro status CONFIG``: per stage its jobs, done, missing, failed and corrupt; the
+    stages of a branch that ``coro run`` does not run below the run's, under a line of their
+    own."""
     echo(f"{name} in store {store_label(root)}")
     w = max([18, *(len(row["stage"]) for row in rows)])
     echo(f"{'stage':{w}s} {'jobs':>5s} {'done':>5s} {'missing':>8s} {'failed':>7s} {'corrupt':>8s}")
-    for row in rows:
-        echo(
-            f"{row['stage']:{w}s} {row['jobs']:5d} {row['done']:5d} {row['missing']:8d} {row['failed']:7d} "
-            f"{row['corrupt']:8d}  {row['note']}"
-        )
+    for branch, group in by_branch(rows):
+        if branch:
+            echo(branch_line(branch))
+        for row in group:
+            echo(
+                f"{row['stage']:{w}s} {row['jobs']:5d} {row['done']:5d} {row['missing']:8d} "
+                f"{row['failed']:7d} {row['corrupt']:8d}  {row['note']}".rstrip()
+            )
 
 
 def dag_graph(name: str, root: Any, rows: list[dict[str, Any]], dot: bool) -> None:
@@ -135,19 +159,33 @@ def dag_graph(name: str, root: Any, rows: list[dict[str, Any]], dot: bool) -> No
         echo(f"// {name} in store {store_label(root)}")
         echo(f'digraph "{name}" {{')
         echo("  rankdir=LR; node [shape=box];")
+        for branch, group in by_branch(rows):
+            if branch:  # a branch coro run does not run: a dashed cluster of its own
+                echo(f'  subgraph "cluster_{branch}" {{ label="branch {branch}"; style=dashed;')
+            for row in group:
+                label = f"{row['stage']}\\n{row['done']}/{row['jobs']} done"
+                echo(f'  "{row["stage"]}" [label="{label}"];')
+            if branch:
+                echo("  }")
         for row in rows:
-            label = f"{row['stage']}\\n{row['done']}/{row['jobs']} done"
-            echo(f'  "{row["stage"]}" [label="{label}"];')
             for src, n in row["inputs"].items():
-                echo(f'  "{src}" -> "{row["stage"]}" [label="{n}"];')
+                edge = "" if n is None else f' [label="{n}"]'
+                echo(f'  "{src}" -> "{row["stage"]}"{edge};')
         echo("}")
         return
     echo(f"{name} in store {store_label(root)}")
-    echo("stages, jobs (done/all), job kind, inputs (edges from each stage)")
-    for row in rows:
-        kinds = ",".join(row["kinds"]) or "-"
-        inputs = ", ".join(f"{src} ×{n}" for src, n in row["inputs"].items()) or "-"
-        note = f"  ({row['note']})" if row["note"] else ""
-        echo(
-            f"  {row['stage']:18s} {row['done']:5d}/{row['jobs']:<5d} {kinds:14s} ← {inputs}{note}"
-        )
+    echo("stages, jobs (done/all), job kind, inputs (edges from each stage, × jobs' inputs)")
+    for branch, group in by_branch(rows):
+        if branch:
+            echo(branch_line(branch))
+        for row in group:
+            kinds = ",".join(row["kinds"]) or "-"
+            inputs = (
+                ", ".join(src if n is None else f"{src} ×{n}" for src, n in row["inputs"].items())
+                or "-"
+            )
+            note = f"  ({row['note']})" if row["note"] else ""
+            echo(
+                f"  {row['stage']:18s} {row['done']:5d}/{row['jobs']:<5d} {kinds:14s} ← "
+                f"{inputs}{note}"
+            )

@@ -10,6 +10,8 @@ import typer
 from coroboree.cli.app import ConfigOpt, ImpulseOpt, Options, command
 from coroboree.cli.output import echo
 
+from coroboree.study.paper import FOOT_DRAGGER_INPUT, PAPER_GAMMA
+
 
 @command("sim")
 def sim(
@@ -68,7 +70,7 @@ def learn(
         typer.Argument(help="Learner robot id (or genotype file)."),
     ] = None,
     config: ConfigOpt = None,
-    gamma: Annotated[float, typer.Option("--gamma", help="LIF decay Γ, 1/s.")] = 10.0,
+    gamma: Annotated[float, typer.Option("--gamma", help="LIF decay Γ, 1/s.")] = PAPER_GAMMA,
     plot: Annotated[
         Path | None, typer.Option("--plot", help="Write the pair's figure to this PNG.")
     ] = None,
@@ -117,7 +119,11 @@ def sim_summary(res: Any, drive: float) -> None:
     )
     echo(
         f"  mean input   {s.mean_input:.3f}"
-        + ("  (foot-dragger: <= 0.5)" if s.mean_input <= 0.5 else "")
+        + (
+            f"  (foot-dragger: <= {FOOT_DRAGGER_INPUT:g})"
+            if s.mean_input <= FOOT_DRAGGER_INPUT
+            else ""
+        )
     )
     echo(
         "  steps/period "

@@ -9,6 +9,8 @@ import typer
 from coroboree.cli.app import JsonOpt, Options, command
 from coroboree.cli.output import echo
 
+from coroboree.study.paper import PAPER_GAMMA
+
 
 @command("import-legacy")
 def import_legacy(
@@ -123,7 +125,7 @@ def stats_table(results: list[Any]) -> None:
             if key == "gamma":
                 continue
             printed = PAPER_PRINTED.get(key)
-            paper = printed[1] if printed and s["gamma"] == 10.0 and r.study_robots else ""
+            paper = printed[1] if printed and s["gamma"] == PAPER_GAMMA and r.study_robots else ""
             name = label + (" " + marks[key] if key in marks else "")
             echo(f"  {name:58s} {fmt_stat(key, s):>18s}   {paper}")
         if r.inference is not None:

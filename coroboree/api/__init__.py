@@ -17,7 +17,8 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-#: Each public name and the module of this package that holds it.
+#: Each public name and the module that holds it: a module of this package, or (a dotted
+#: path) the pipeline's own function where the api would only pass its arguments on.
 _HOMES: dict[str, str] = {
     "BodyBench": "bench",
     "EvolveBenchResult": "bench",
@@ -38,8 +39,8 @@ _HOMES: dict[str, str] = {
     "run_calibrate": "calibration",
     "PairFitResult": "calibration",
     "run_pair_fit": "calibration",
-    "run_chains": "culture",
-    "run_society": "culture",
+    "run_chains": "coroboree.pipeline.culture.run",
+    "run_society": "coroboree.pipeline.culture.run",
     "society_summaries": "culture",
     "evolved_robots": "evolution",
     "init_configs": "evolution",
@@ -50,10 +51,10 @@ _HOMES: dict[str, str] = {
     "LearnResult": "pairs",
     "PairsResult": "pairs",
     "SweepResult": "pairs",
-    "check_gammas": "pairs",
+    "check_gammas": "coroboree.pipeline.social.run",
     "learn_pair": "pairs",
     "record_free": "pairs",
-    "robot_set": "pairs",
+    "robot_set": "coroboree.pipeline.robotsets",
     "run_pairs": "pairs",
     "with_learned_stages": "pairs",
     "RunResult": "pipeline",
@@ -68,8 +69,8 @@ _HOMES: dict[str, str] = {
     "SoundPairsResult": "sound",
     "SoundSweepResult": "sound",
     "learn_from_sound": "sound",
-    "listen": "sound",
-    "listen_settings": "sound",
+    "listen": "coroboree.pipeline.sound.run",
+    "listen_settings": "coroboree.pipeline.sound.run",
     "run_sound_pairs": "sound",
     "sonify": "sound",
     "collect_garbage": "store",
@@ -81,7 +82,7 @@ _HOMES: dict[str, str] = {
     "SweepStats": "study",
     "agreements": "study",
     "analyze": "study",
-    "import_legacy": "study",
+    "import_legacy": "coroboree.pipeline.legacy_import",
     "pair_sweeps": "study",
 }
 
@@ -92,7 +93,7 @@ def __getattr__(name: str) -> Any:
     home = _HOMES.get(name)
     if home is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{home}"), name)
+    value = getattr(importlib.import_module(home if "." in home else f"{__name__}.{home}"), name)
     globals()[name] = value  # the next lookup is a plain global
     return value
 

@@ -22,6 +22,7 @@ from coroboree.pipeline.bench.frames import (
 from coroboree.pipeline.bench.gaitcheck import GaitCheckResult
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.store.store import Store
+from coroboree.study.paper import PAPER_GAMMA
 
 __all__ = [
     "BodyBench",
@@ -74,7 +75,7 @@ def gait_check(
     cfg: ExperimentConfig,
     store: Store,
     physics: dict[str, dict[str, Any]],
-    gamma: float = 10.0,
+    gamma: float = PAPER_GAMMA,
     replicates: int = 3,
     per_morphology: int = 5,
     progress: Progress = SILENT,

@@ -27,7 +27,8 @@ __all__ = [
 
 def calibration_target(cfg: ExperimentConfig, config_path: Path, write: Path | None) -> Path:
     """Where ``coro calibrate CONFIG [--write W]`` writes the calibrated bodies: ``write``, else
-    the file CONFIG's ``bodies_from`` names (else ``calibrated.toml``), beside CONFIG."""
+    the file CONFIG's ``bodies_from`` names (relative to CONFIG), else ``calibrated.toml`` in
+    the ``bodies/`` folder of CONFIG's configs (beside CONFIG when there is none)."""
     return calibration_run.calibration_target(cfg, config_path, write)
 
 
@@ -63,7 +64,7 @@ def run_pair_fit(
 ) -> tuple[PairFitResult, Path]:
     """``coro fit-pairs``: fit ``[pair_fit]``'s parameters on the study's training split of
     Γ = 10 pairs (``pipeline.pair_fit``), then write the best bodies to ``write`` (default:
-    the file CONFIG's ``bodies_from`` names, beside CONFIG), never over ``pair_fit.start``."""
+    the file CONFIG's ``bodies_from`` names, relative to CONFIG), never over ``pair_fit.start``."""
     from coroboree.errors import CoroError
     from coroboree.pipeline.calibration import pair_fit
 

@@ -46,18 +46,20 @@ def evolved_robots(cfg: ExperimentConfig, store: Store) -> list[Robot]:
 
 
 def init_configs(folder: Path, force: bool = False) -> list[Path]:
-    """Copy the built-in configs into ``folder``; refuses to overwrite a file unless ``force``."""
-    from coroboree.config import packaged_configs
+    """Copy the built-in configs into ``folder``, in the same subfolders (``bodies/``,
+    ``experimental/``) so that their relative paths still hold; refuses to overwrite a file
+    unless ``force``."""
+    from coroboree.config.loading import packaged_config_files
 
-    sources = packaged_configs()
+    sources = packaged_config_files()
     if not sources:
         raise CoroError("no built-in configs are installed with this package")
     folder = Path(folder)
-    targets = {folder / path.name: path for path in sources.values()}
+    targets = {folder / rel: path for rel, path in sources.items()}
     clash = sorted(str(t) for t in targets if t.exists())
     if clash and not force:
         raise CoroError(f"{clash[0]} exists (use --force to overwrite); nothing written")
-    folder.mkdir(parents=True, exist_ok=True)
     for target, source in sorted(targets.items()):
+        target.parent.mkdir(parents=True, exist_ok=True)
         target.write_bytes(source.read_bytes())
     return sorted(targets)

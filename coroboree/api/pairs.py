@@ -3,24 +3,18 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 from coroboree.config import ExperimentConfig
-from coroboree.errors import CoroError
-from coroboree.pipeline import plan, robotsets
-from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
-from coroboree.pipeline.social.freerun import FreeRuns, compute_free, free_runs
+from coroboree.pipeline import plan
+from coroboree.pipeline.jobs import SILENT, Progress, RunReport
+from coroboree.pipeline.social import run as social
+from coroboree.pipeline.social.freerun import FreeRuns
+from coroboree.pipeline.social.pairs import PairRun
 from coroboree.robot.robot import Robot
-from coroboree.store.store import JobSpec, Store
-
-
-def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) -> list[Robot]:
-    """The robots a config's sweep uses: 'legacy' (the study's 36), 'study' (its 31: the 36
-    less its own foot-draggers, by its published mean inputs), 'evolved', or robot ids a,b,c."""
-    return robotsets.robot_set(cfg, store, source)
+from coroboree.store.store import Store
 
 
 def _report_dict(rep: RunReport) -> dict[str, Any]:
@@ -45,13 +39,13 @@ class FreeRunsResult:
     teachers: FreeRuns
 
     @property
-    def kept(self) -> list[Robot]:
-        return plan.kept_pair_robots(self.teachers, self.free)
+    def stepping(self) -> list[Robot]:
+        return plan.sweep_robots(self.teachers, self.free)
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "robots": [r.robot_id for r in self.free.robots],
-            "kept": [r.robot_id for r in self.kept],
+            "stepping": [r.robot_id for r in self.stepping],
             "keys": dict(self.free.keys),
             "teacher_keys": dict(self.teachers.keys),
             "report": _report_dict(self.report),
@@ -63,19 +57,11 @@ def record_free(
 ) -> FreeRunsResult:
     """Run (or find) every robot's free run (on the teachers' bodies too, when they differ);
     draggers are flagged."""
-    robots = robot_set(cfg, store, source)
-    specs = plan.free_specs(cfg, robots)
-    teacher_specs = plan.free_specs(cfg, robots, teachers=True) if plan.split_bodies(cfg) else {}
-    jobs = [Job(specs[r.robot_id], compute_free, r.robot_id) for r in robots]
-    jobs += [
-        Job(teacher_specs[r.robot_id], compute_free, f"{r.robot_id} (teacher)")
-        for r in robots
-        if teacher_specs
-    ]
-    report = run_jobs(store, jobs, cfg.runner, "record-free", retry_failed=True, progress=progress)
-    learners = free_runs(store, robots, specs)
-    teachers = free_runs(store, robots, teacher_specs) if teacher_specs else learners
-    return FreeRunsResult(learners, report, teachers)
+    return _free_result(social.record_free(cfg, store, source, progress))
+
+
+def _free_result(run: social.SocialRun) -> FreeRunsResult:
+    return FreeRunsResult(run.free.learners, run.free_report, run.free.teachers)
 
 
 @dataclass(frozen=True)
@@ -126,12 +112,6 @@ def with_learned_stages(cfg: ExperimentConfig, names: Sequence[str]) -> Experime
     return dataclasses.replace(cfg, protocol=protocol)
 
 
-def check_gammas(gammas: tuple[float, ...]) -> None:
-    for g in gammas:
-        if not (g > 0 and math.isfinite(g)):
-            raise CoroError(f"Γ: expected a number > 0, got {g!r}")
-
-
 def run_pairs(
     cfg: ExperimentConfig,
     store: Store,
@@ -141,25 +121,11 @@ def run_pairs(
     progress: Progress = SILENT,
 ) -> PairsResult:
     """The all-pairs sweep for each Γ; skips done pairs, retries failed ones only with ``resume``."""
-    from coroboree.pipeline.social.sweeps import run_pair_sweep
-
-    gammas = tuple(gammas or cfg.protocol.gammas)
-    check_gammas(gammas)
-    free = record_free(cfg, store, source, progress)
-    if len(free.kept) < 2:
-        raise CoroError(
-            f"fewer than two robots step (mean input > 0.5): {len(free.kept)} of {len(free.free.robots)}"
-        )
-    keep = plan.teacher_keep(cfg, store, free.teachers)
-    info = {"config": cfg.name, "robots": source or cfg.robots.source}
-    out = []
-    for gamma in gammas:
-        for variant in cfg.protocol.learned_stages:
-            planned = plan.pair_specs(cfg, free.teachers, gamma, free.free, keep, variant)
-            run = run_pair_sweep(cfg, store, gamma, planned, info, resume, progress)
-            key = None if run.record is None else run.record.key
-            out.append(SweepResult(gamma, run.report, key, run.traces, variant))
-    return PairsResult(free, tuple(out))
+    run = social.run_pairs(cfg, store, gammas, source, resume, progress)
+    sweeps = tuple(
+        SweepResult(s.gamma, s.report, s.sweep_key, s.traces, s.learned_stage) for s in run.sweeps
+    )
+    return PairsResult(_free_result(run), sweeps)
 
 
 @dataclass(frozen=True)
@@ -180,25 +146,9 @@ def learn_pair(
     cfg: ExperimentConfig, store: Store, teacher: str, learner: str, gamma: float
 ) -> LearnResult:
     """One pair in this process; its row and traces are stored (pair and pair-trace jobs)."""
-    check_gammas((gamma,))
-    if teacher == learner:
-        raise CoroError(f"the teacher and the learner are the same robot ({teacher})")
-    res = record_free(cfg, store, f"{teacher},{learner}")
-    if not res.report.ok:
-        label, _, err = (res.report.failed + res.report.skipped_failed)[0]
-        raise CoroError(f"the free run of {label} failed: {err}")
-    t_robot, l_robot = res.free.robots
-    if t_robot.robot_id not in res.teachers.summaries or l_robot.robot_id not in res.free.summaries:
-        raise CoroError("the free runs of the pair are not in the store")
-    keys = (res.teachers.keys[t_robot.robot_id], res.free.keys[l_robot.robot_id])
-    keep = plan.teacher_keep(cfg, store, res.teachers)
-    job = plan.pair_job(cfg, t_robot, l_robot, keys, plan.protocol_for(cfg, gamma), keep)
-    return learn_here(store, job.spec, job.label)
+    return learn_result(social.learn_pair(cfg, store, teacher, learner, gamma))
 
 
-def learn_here(store: Store, spec: JobSpec, label: str) -> LearnResult:
-    """Run one pair job and its trace job in this process, through the job runner."""
-    from coroboree.pipeline.social.pairs import run_pair_here
-
-    run = run_pair_here(store, spec, label)
+def learn_result(run: PairRun) -> LearnResult:
+    """A pair run in this process as ``coro learn`` shows it."""
     return LearnResult(run.row, run.traces, run.key)

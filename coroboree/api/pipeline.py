@@ -9,9 +9,7 @@ from typing import Any
 from coroboree.api.pairs import FreeRunsResult
 from coroboree.api.study import SweepStats, analyze
 from coroboree.config import ExperimentConfig
-from coroboree.errors import CoroError
-from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
-from coroboree.pipeline import engine
+from coroboree.pipeline import run as config_run
 from coroboree.pipeline import stages as config_plan
 from coroboree.pipeline.engine import GraphRun
 from coroboree.pipeline.jobs import SILENT, Progress, RunReport
@@ -43,17 +41,19 @@ def pipeline_status(
 
 
 def pipeline_dag(cfg: ExperimentConfig, store: Store) -> list[dict[str, Any]]:
-    """The config's stages as a graph: per stage its jobs, their kinds, and how many input
-    edges come from each earlier stage (as far as the plan is known)."""
+    """The config's stages as a graph: per stage its jobs, their kinds, and its input edges:
+    from each stage it is planned from (``Stage.after``, known from the start) and from each
+    stage its jobs' inputs are in, with how many (None while its jobs are not known)."""
     stages = config_plan.config_stages(cfg, store)
     where = {spec.key: st.name for st in stages for spec in st.specs}
     rows = []
     for st in stages:
-        inputs: dict[str, int] = {}
+        inputs: dict[str, int | None] = dict.fromkeys(st.after)
         for spec in st.specs:
             for key in spec.inputs.values():
                 name = where.get(key, "outside this config")
-                inputs[name] = inputs.get(name, 0) + 1
+                if name != st.name:  # an input within the stage is no edge of the graph
+                    inputs[name] = (inputs.get(name) or 0) + 1
         rows.append(
             {
                 "stage": st.name,
@@ -100,31 +100,13 @@ def run_pipeline(
     done jobs; then the statistics of every sweep and the report."""
     from coroboree.api.report import build_report
 
-    graph = engine.run_graph(
-        cfg, store, config_plan.config_stages, resume, progress, only=lambda s: not s.branch
-    )
-    for rep in graph.stages:
-        progress.note(stage_line(rep))
+    run = config_run.run_config(cfg, store, resume, progress)
     free = None
-    robots = config_plan.config_robots(cfg, store)
-    if robots is not None:
-        fr = config_plan.free_run_plan(cfg, store, robots)
-        report = graph.report("record-free") or RunReport(0, 0, 0, (), (), (), "record-free")
-        free = FreeRunsResult(fr.learners, report, fr.teachers)
-        if fr.complete and len(fr.kept) < 2:
-            raise CoroError(
-                f"fewer than two robots step (mean input > {FOOT_DRAGGER_INPUT}): "
-                f"{len(fr.kept)} of {len(robots)}"
-            )
+    if run.free is not None:
+        free = FreeRunsResult(run.free.learners, run.free_report, run.free.teachers)
     stats = analyze(store, progress)
     path = build_report(store, report_dir or Path("report") / cfg.name, progress)
-    return RunResult(graph, free, path, stats)
+    return RunResult(run.graph, free, path, stats)
 
 
-def stage_line(rep: RunReport) -> str:
-    """One stage of a run: its jobs, how many ran, were done already, failed."""
-    failed = len(rep.failed) + len(rep.skipped_failed)
-    return (
-        f"{rep.desc}: {rep.total} jobs, {rep.ran} run, {rep.already_done} already done, "
-        f"{failed} failed"
-    )
+stage_line = config_run.stage_line

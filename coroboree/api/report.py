@@ -2,35 +2,27 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 from coroboree.api.store import existing_store
 from coroboree.pipeline.jobs import SILENT, Progress
-from coroboree.pipeline.social.sweeps import StoredSweep, pair_keys_by_sweep, store_sweeps
+from coroboree.pipeline.social.sweeps import pair_keys_by_sweep, store_sweeps
 from coroboree.pipeline.sound.jobs import stored_sound_sweeps
-from coroboree.report.build import ReportInputs, Sweep, render_report
+from coroboree.report.build import ReportInputs, render_report
 from coroboree.store.store import Store
+from coroboree.store.sweep import Sweep
 
 
-def _report_sweep(sw: StoredSweep, pair_keys: dict[tuple[str, str], str]) -> Sweep:
-    """A gathered sweep as the report draws it (with its inference); a sweep without statistics
-    still gets figures."""
+def _report_sweep(sw: Sweep, pair_keys: dict[tuple[str, str], str]) -> Sweep:
+    """A gathered sweep as the report draws it: its pair keys, and a note where it has no
+    statistics (it still gets figures)."""
     notes = []
     if sw.stats is None:
         notes.append(
             f"statistics not computed: {sw.stats_error or 'the analysis job is unreadable'}"
         )
-    return Sweep(
-        sw.rec,
-        sw.pairs,
-        sw.gamma,
-        sw.stats,
-        notes,
-        sw.robots,
-        sw.study_robots,
-        pair_keys,
-        sw.inference,
-    )
+    return dataclasses.replace(sw, pair_keys=pair_keys, notes=notes)
 
 
 def report_inputs(store: Store, progress: Progress = SILENT) -> ReportInputs:

@@ -7,6 +7,7 @@ from typing import Any
 
 from coroboree.config import ExperimentConfig
 from coroboree.errors import CoroError
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.robot import Robot
 from coroboree.store.store import Store
 
@@ -16,7 +17,7 @@ class SimResult:
     robot: Robot
     trajectory: Any
     summary: Any
-    body: Any
+    body: BodyParams
 
     def to_dict(self) -> dict[str, Any]:
         """The robot, its free-run summary and its body parameters (not the trajectory)."""

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 import pandas as pd
@@ -12,17 +11,8 @@ from coroboree.errors import CoroError
 from coroboree.method.statistics.inference import DEFAULT_DRAWS
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.jobs import SILENT, Progress
-from coroboree.pipeline.legacy_import import ImportResult
 from coroboree.pipeline.social import sweeps
 from coroboree.store.store import JobRecord, Store
-
-
-def import_legacy(path: Path, store: Store) -> ImportResult:
-    """Import the study's published robots and pair sweeps; does no work when already done."""
-    from coroboree.pipeline.legacy_import import import_legacy as run_import
-
-    return run_import(Path(path), store)
-
 
 # --- analysis ---------------------------------------------------------------------------
 

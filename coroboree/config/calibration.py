@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from coroboree.errors import ConfigError, check_setting
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 
 
 @dataclass(frozen=True)
@@ -25,7 +26,7 @@ class CalibrationConfig:
     default body (clipped into the space), never from the config's ``[bodies]``.
     """
 
-    order: tuple[str, ...] = ("quad", "hex")
+    order: tuple[str, ...] = MORPHOLOGY_NAMES
     rounds: int = 1
     population: int = 10
     generations: int = 20
@@ -40,7 +41,7 @@ class CalibrationConfig:
         from coroboree.method.calibration import TERMS
 
         check_setting(
-            len(self.order) > 0 and all(m in ("quad", "hex") for m in self.order),
+            len(self.order) > 0 and all(m in MORPHOLOGY_NAMES for m in self.order),
             f"{key}.order",
             "expected a list of 'quad' and 'hex'",
         )
@@ -51,7 +52,7 @@ class CalibrationConfig:
         check_setting(self.seconds >= 10.0, f"{key}.seconds", "must be at least 10 s")
         check_setting(self.evaluations >= 1, f"{key}.evaluations", "must be at least 1")
         check_weights(self.weights, TERMS, f"{key}.weights")
-        for morph in ("quad", "hex"):
+        for morph in MORPHOLOGY_NAMES:
             self.space(morph, f"{key}.{morph}")
 
     def space(self, morphology: str, key: str = "") -> dict[str, tuple[float, float]]:

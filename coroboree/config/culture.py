@@ -5,9 +5,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from coroboree.errors import check_setting
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
+from coroboree.study.paper import PAPER_GAMMA
 
 TOPOLOGIES = ("ring", "random", "full")
-MORPHOLOGY_FILTERS = ("", "quad", "hex")
+MORPHOLOGY_FILTERS = ("", *MORPHOLOGY_NAMES)
 
 
 @dataclass(frozen=True)
@@ -20,7 +22,7 @@ class ChainConfig:
 
     chains: int = 100
     length: int = 6
-    gamma: float = 10.0
+    gamma: float = PAPER_GAMMA
     seed_teacher: str = ""
     morphology: str = ""
     seed: int = 1
@@ -48,7 +50,7 @@ class SocietyConfig:
     rounds: int = 10
     topology: str = "random"
     degree: int = 4
-    gamma: float = 10.0
+    gamma: float = PAPER_GAMMA
     seed: int = 1
     period_tolerance: float = 0.05
 

@@ -12,6 +12,7 @@ from coroboree.config.pair_fit import PairFitConfig
 from coroboree.config.sections import ProtocolConfig, RobotsConfig, RunnerConfig
 from coroboree.errors import check_setting
 from coroboree.method.evolution.settings import EvolutionConfig, FilterEvolutionConfig
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 
 
 @dataclass(frozen=True)
@@ -42,14 +43,14 @@ class ExperimentConfig:
                 value.validate(f.name)
         for morph in self.bodies:
             check_setting(
-                morph in ("quad", "hex"),
+                morph in MORPHOLOGY_NAMES,
                 f"bodies.{morph}",
                 "expected a section [bodies.quad] or [bodies.hex]",
             )
             self.body(morph)  # unknown keys and bad values fail here, before anything runs
         for morph in self.teacher_bodies:
             check_setting(
-                morph in ("quad", "hex"), f"teacher_bodies.{morph}", "expected quad or hex"
+                morph in MORPHOLOGY_NAMES, f"teacher_bodies.{morph}", "expected quad or hex"
             )
             self.teacher_body(morph)
 

@@ -155,34 +155,57 @@ def _read_toml(
 
 
 PACKAGED_CONFIGS = "coroboree.configs"  # the repository's configs/ folder, shipped in the package
+# Its subfolders: the calibration search's records (experiments too, not the defaults) and the
+# [bodies] fragments that ``coro calibrate`` and ``coro fit-pairs`` write. Names are unique
+# across the folders, so any of them resolves by name.
+EXPERIMENTAL_FOLDER = "experimental"
+BODIES_FOLDER = "bodies"
+CONFIG_SUBFOLDERS = (EXPERIMENTAL_FOLDER, BODIES_FOLDER)
 
 
-def packaged_configs() -> dict[str, Path]:
-    """The configs shipped with the package, by name (file stem) → path."""
+def packaged_config_files() -> dict[Path, Path]:
+    """The shipped config files: each one's path relative to the configs folder → its path."""
     from importlib.resources import files
 
     try:
-        folder = files(PACKAGED_CONFIGS)
+        top = files(PACKAGED_CONFIGS)
     except ModuleNotFoundError:
         return {}
+    out = {}
+    for sub in ("", *CONFIG_SUBFOLDERS):
+        folder = top.joinpath(sub) if sub else top
+        if not folder.is_dir():
+            continue
+        for f in sorted(folder.iterdir(), key=lambda f: f.name):
+            if f.name.endswith(".toml") and f.is_file():
+                out[Path(sub) / f.name] = Path(str(f))
+    return out
+
+
+def packaged_configs(bodies: bool = True) -> dict[str, Path]:
+    """The configs shipped with the package, by name (file stem) → path, from every folder;
+    without ``bodies``, only the experiments (the top folder and ``experimental/``)."""
     return {
-        Path(str(f)).stem: Path(str(f))
-        for f in folder.iterdir()
-        if str(f).endswith(".toml") and f.is_file()
+        rel.stem: path
+        for rel, path in packaged_config_files().items()
+        if bodies or rel.parent != Path(BODIES_FOLDER)
     }
 
 
 def resolve_config(arg: str | Path) -> Path:
     """A config argument as a file: an existing path, else a built-in config by name (``quick``,
-    ``study.toml``), or ``configs/NAME.toml`` from outside the repository (the packaged copy)."""
+    ``study.toml``, ``study-7ms``), or ``configs/[SUBFOLDER/]NAME.toml`` from outside the
+    repository (the packaged copy; a name alone finds a config in any subfolder)."""
     path = Path(arg)
     if path.exists():
         return path
     name = path.stem if path.suffix == ".toml" else path.name
-    builtin = packaged_configs()
-    if (path.parent in (Path("."), Path("configs"))) and name in builtin:
-        return builtin[name]
-    names = ", ".join(sorted(builtin)) or "none installed"
+    builtin = {rel.stem: (rel, p) for rel, p in packaged_config_files().items()}
+    if name in builtin:
+        rel, found = builtin[name]
+        if path.parent in (Path("."), Path("configs"), Path("configs") / rel.parent):
+            return found
+    names = ", ".join(sorted(packaged_configs(bodies=False))) or "none installed"
     raise ConfigError(f"{arg}: config file not found (give a path, or a built-in config: {names})")
 
 
@@ -192,7 +215,7 @@ def load_config(path: str | Path, bodies_optional: bool = False) -> ExperimentCo
 
     ``extends = "base.toml"`` (relative to the file) starts from another
     config; ``bodies_from = "other.toml"`` (or "default") takes the bodies of
-    another config (e.g. ``calibrated.toml``) instead of a ``[bodies]`` table;
+    another config (e.g. ``bodies/calibrated.toml``) instead of a ``[bodies]`` table;
     ``teacher_bodies_from = "other.toml"`` (or "default") lets the teachers'
     free runs use another config's bodies (an ablation: teacher signals from
     one body set, learners on another). With ``bodies_optional`` a missing

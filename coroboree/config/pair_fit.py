@@ -8,6 +8,7 @@ from typing import Any
 
 from coroboree.config.calibration import check_space, check_weights
 from coroboree.errors import check_setting
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 
 
 @dataclass(frozen=True)
@@ -15,7 +16,7 @@ class PairFitConfig:
     """Fitting body parameters to the study's pair outcomes of its training learners.
 
     start: the bodies the fit starts from and changes (a config file with ``[bodies]``
-    tables, relative to this config; e.g. a first-stage ``calibrated-7ms.toml``);
+    tables, relative to this config; e.g. a first-stage ``../bodies/calibrated-7ms.toml``);
     start_bodies: its bodies, filled in when the config is read; robots: the study's robots
     the pairs are run on ("" for all 36, or ids a,b,c); population, generations, sigma:
     CMA-ES offspring per generation, generations and initial step (in units of each range);
@@ -40,7 +41,7 @@ class PairFitConfig:
         check_setting(self.generations >= 1, f"{key}.generations", "must be at least 1")
         check_setting(0 < self.sigma <= 1, f"{key}.sigma", "must be in (0, 1]")
         check_weights(self.weights, TERMS, f"{key}.weights")
-        for morph in ("quad", "hex"):
+        for morph in MORPHOLOGY_NAMES:
             self.space(morph, f"{key}.{morph}")
 
     def space(self, morphology: str, key: str = "") -> dict[str, tuple[float, float]]:

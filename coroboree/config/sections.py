@@ -10,6 +10,7 @@ from pathlib import Path
 
 from coroboree.errors import check_setting
 from coroboree.robot.control.params import seconds_to_frames
+from coroboree.study.paper import PAPER_GAMMA
 
 BACKENDS = ("loky", "threading", "sequential", "dask", "ray", "slurm")
 ROBOT_SOURCES = ("evolved", "legacy", "study")
@@ -142,7 +143,7 @@ class ProtocolConfig:
     """The learning protocol (METHOD §6); seconds per stage, Γ values in 1/s."""
 
     seconds: float = 60.0
-    gammas: tuple[float, ...] = (10.0,)
+    gammas: tuple[float, ...] = (PAPER_GAMMA,)
     homeostasis: str = "paper"
     d_window: str = "paper"
     drive: float = 0.5

@@ -49,10 +49,11 @@ import numpy as np
 from scipy.stats import spearmanr
 
 from coroboree.method import metrics
+from coroboree.robot.bodies.base import BodyParams
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 MIN_TRAVEL = 0.5  # m from the start after a 60 s free run: less is not walking
 PERIOD_TOLERANCE = 2  # frames
-DRAGGER_INPUT = 0.5
 
 DEFAULT_WEIGHTS: dict[str, float] = {
     "input_rank": 2.0,
@@ -167,7 +168,7 @@ def evaluate(
     med_ours = float(np.median([runs[r].mean_input for r in walkers]))
     med_study = float(np.median([study.mean_input[r] for r in walkers]))
     ratio = med_ours / med_study if med_study > 0 else float("nan")
-    our_draggers = {r for r in ids if runs[r].mean_input <= DRAGGER_INPUT}
+    our_draggers = {r for r in ids if runs[r].mean_input <= FOOT_DRAGGER_INPUT}
     missed = len(draggers & set(ids) - our_draggers)
     extra = len(our_draggers - draggers)
     periods_ok = [r for r in walkers if period_ok(runs[r].period, study.free_period_s[r])]
@@ -175,7 +176,7 @@ def evaluate(
     forward = [runs[r].forward for r in walkers]
     rho_h = spearman([runs[r].height for r in ids], [study.free_height[r] for r in ids])
     soft_missed = sum(
-        min(1.0, max(0.0, runs[r].mean_input - DRAGGER_INPUT / 2) / (DRAGGER_INPUT / 2))
+        min(1.0, max(0.0, runs[r].mean_input - FOOT_DRAGGER_INPUT / 2) / (FOOT_DRAGGER_INPUT / 2))
         for r in draggers & set(ids)
     )
     raw = {
@@ -230,7 +231,7 @@ class CandidateTask:
     genes), one episode per seed per robot (``seeds[robot_id]``), of ``n_frames`` at ``drive``;
     decays: the study's learners' filter γ, for the teachers' mean input."""
 
-    body: Any
+    body: BodyParams
     robots: tuple[tuple[str, str, tuple[int, ...], tuple[int, ...]], ...]
     seeds: Mapping[str, tuple[int, ...]]
     n_frames: int

@@ -16,11 +16,11 @@ deviation with no input (a good filter is silent at rest).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from coroboree.method import metrics
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.control.params import NEURON_DT
 from coroboree.robot.genome import ControllerSpec
 
@@ -171,7 +171,7 @@ class EntrainmentTask:
     drive: float = 0.5
     direction: float | None = None
     ramp_frames: int = 20
-    body: Any = None
+    body: BodyParams | None = None
 
 
 def _score_one(
@@ -248,7 +248,7 @@ class FreePeriodTask:
     drive: float = 0.5
     direction: float | None = None
     ramp_frames: int = 20
-    body: Any = None
+    body: BodyParams | None = None
 
 
 def free_period(task: FreePeriodTask) -> int:

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT, median_or_none
+from coroboree.method.statistics.analysis import median_or_none
 from coroboree.method.statistics.crossed_bootstrap import DEFAULT_DRAWS, pair_grid, robot_counts
 from coroboree.method.statistics.decomposition import (
     LEVEL,
@@ -26,6 +26,7 @@ from coroboree.method.statistics.decomposition import (
     numeric_column,
     sample_masks,
 )
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 #: The goal of issue 24 (on the study's robots, every Γ): the share of paired pairs whose
 #: learned gait is at least as stable as its synchronised one, and its interval's lower bound.

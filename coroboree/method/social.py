@@ -29,6 +29,7 @@ from coroboree.robot.control.controller import Controller
 from coroboree.robot.control.lif import LIFFeedback
 from coroboree.robot.control.params import FRAME_SECONDS
 from coroboree.robot.sim.episode import Trajectory, run_episode
+from coroboree.study.paper import PAPER_GAMMA
 
 HOMEOSTASIS_RULES = ("paper", "published")
 LEARNED_STAGES = variants.LEARNED_STAGES
@@ -58,7 +59,7 @@ class ProtocolParams:
     """
 
     n_frames: int = 4000
-    gamma: float = 10.0
+    gamma: float = PAPER_GAMMA
     rate: float = 0.01
     w_max: float = 1.5
     impulse: float = 50.0

@@ -33,7 +33,7 @@ import queue
 import threading
 from collections.abc import Callable
 from contextlib import nullcontext
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -76,6 +76,7 @@ class GraphRun:
 
     stages: tuple[RunReport, ...]
     ran: frozenset[str]
+    keys: dict[str, tuple[str, ...]] = field(default_factory=dict)  # per stage, its jobs' keys
 
     @property
     def ok(self) -> bool:
@@ -83,6 +84,12 @@ class GraphRun:
 
     def report(self, name: str) -> RunReport | None:
         return next((r for r in self.stages if r.desc == name), None)
+
+    def done_key(self, name: str) -> str | None:
+        """The key of the one job of stage ``name`` when it is done (a sweep), else None."""
+        rep, keys = self.report(name), self.keys.get(name, ())
+        whole = rep is not None and rep.ok and rep.total == rep.ran + rep.already_done
+        return keys[0] if whole and len(keys) == 1 and not rep.failed else None
 
 
 class _Run:
@@ -352,4 +359,5 @@ def run_graph(
                 ) from None
             raise
     done = frozenset(k for k, (s, _) in run.settled.items() if s == "done")
-    return GraphRun(run.reports(), done)
+    keys = {st.name: tuple(s.key for s in st.specs) for st in run.stages}
+    return GraphRun(run.reports(), done, keys)

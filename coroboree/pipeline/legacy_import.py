@@ -17,6 +17,7 @@ import pyarrow as pa
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store, job_spec
 from coroboree.study.legacy import LegacyRobot, LegacySweep, load_robots, load_sweeps
+from coroboree.study.paper import PAPER_GAMMA
 
 
 @dataclass(frozen=True)
@@ -162,7 +163,7 @@ def import_robots(path: Path, store: Store) -> str:
     return spec.key
 
 
-def study_pairs(store: Store, gamma: float = 10.0) -> Any:
+def study_pairs(store: Store, gamma: float = PAPER_GAMMA) -> Any:
     """The study's published pair table at Γ (a DataFrame), or None when it is not imported."""
     for rec in store.iter_records(schemas.LEGACY_PAIRS.name):
         if rec.params.get("gamma") == gamma:
@@ -171,7 +172,7 @@ def study_pairs(store: Store, gamma: float = 10.0) -> Any:
 
 
 def study_robot_ids(store: Store) -> list[str] | None:
-    """The study's kept robots (mean input as a teacher > 0.5 in its own published table)."""
+    """The study's kept robots (mean input as a teacher > FOOT_DRAGGER_INPUT in its own published table)."""
     from coroboree.method.statistics.analysis import kept_robots
 
     df = study_pairs(store)

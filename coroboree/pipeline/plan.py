@@ -19,6 +19,7 @@ from coroboree.method.social import ProtocolParams
 from coroboree.pipeline.evolution import jobs as evo
 from coroboree.pipeline.social.freerun import FreeRuns, FreeRunSettings, free_spec
 from coroboree.pipeline.social.pairs import pair_spec, sweep_spec
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 from coroboree.robot.robot import Robot, robot_from_genes
 from coroboree.seeds import derive_seed
 from coroboree.store.store import JobSpec, Store
@@ -125,7 +126,7 @@ def study_index(robot: Robot) -> int | None:
     if robot.origin != "legacy":
         return None
     morph, _, number = robot.robot_id.partition("_")
-    if morph not in ("quad", "hex") or not number.isdigit():
+    if morph not in MORPHOLOGY_NAMES or not number.isdigit():
         return None
     return int(number) + (18 if morph == "hex" else 0)
 
@@ -147,7 +148,7 @@ def stage_seed(
     return derive_seed(0, "stages", *keys)
 
 
-def teacher_keep(
+def teacher_thinning(
     cfg: ExperimentConfig, store: Store, teachers: FreeRuns
 ) -> dict[str, float] | None:
     """Per morphology the probability of keeping a teacher's step event (``teacher_signal =
@@ -164,11 +165,11 @@ def teacher_keep(
             f"its published data is not in the store {store.root} (run 'coro import-legacy')"
         )
     out = {}
-    for morph in sorted({r.morphology for r in teachers.kept}):
+    for morph in sorted({r.morphology for r in teachers.stepping}):
         study = [published[r] for r in kept if r.startswith(morph + "_")]
         ours = [
             teachers.summaries[r.robot_id]["mean_input"]
-            for r in teachers.kept
+            for r in teachers.stepping
             if r.morphology == morph
         ]
         out[morph] = float(min(1.0, np.median(study) / np.median(ours)))
@@ -183,9 +184,9 @@ class PairJobSpec:
     label: str
 
 
-def kept_pair_robots(teachers: FreeRuns, learners: FreeRuns) -> list[Robot]:
+def sweep_robots(teachers: FreeRuns, learners: FreeRuns) -> list[Robot]:
     """The robots of a sweep: those that step as teachers and whose free run as learners is done."""
-    return [r for r in teachers.kept if r.robot_id in learners.summaries]
+    return [r for r in teachers.stepping if r.robot_id in learners.summaries]
 
 
 def pair_job(
@@ -194,17 +195,17 @@ def pair_job(
     learner: Robot,
     keys: tuple[str, str],
     protocol: ProtocolParams,
-    keep: dict[str, float] | None = None,
+    thinning: dict[str, float] | None = None,
 ) -> PairJobSpec:
     """The pair job of one teacher and learner (``coro pairs`` and ``coro learn`` alike).
 
-    keys: the teacher's and the learner's record-free keys; keep: the thinning probability
-    per teacher morphology (``teacher_keep``; None: the signal as recorded).
+    keys: the teacher's and the learner's record-free keys; thinning: the probability
+    per teacher morphology (``teacher_thinning``; None: the signal as recorded).
     """
     signal = (
         {"rule": "as-recorded"}
-        if keep is None
-        else {"rule": "thinned", "keep": keep[teacher.morphology]}
+        if thinning is None
+        else {"rule": "thinned", "keep": thinning[teacher.morphology]}
     )
     spec = pair_spec(
         teacher.robot_id,
@@ -224,18 +225,18 @@ def pair_specs(
     teachers: FreeRuns,
     gamma: float,
     learners: FreeRuns | None = None,
-    keep: dict[str, float] | None = None,
+    thinning: dict[str, float] | None = None,
     learned_stage: str | None = None,
 ) -> list[PairJobSpec]:
     """Every teacher × learner pair of the robots that step (teacher ≠ learner), in order.
 
-    learners: the learners' free runs when they differ from the teachers'; keep: the
-    thinning probability per teacher morphology (``teacher_keep``); learned_stage: the
+    learners: the learners' free runs when they differ from the teachers'; thinning: the
+    probability per teacher morphology (``teacher_thinning``); learned_stage: the
     variant of the self-sync stage (default: the config's first).
     """
     learners = learners or teachers
     protocol = protocol_for(cfg, gamma, learned_stage)
-    kept = kept_pair_robots(teachers, learners)
+    robots = sweep_robots(teachers, learners)
     return [
         pair_job(
             cfg,
@@ -243,10 +244,10 @@ def pair_specs(
             learner,
             (teachers.keys[t.robot_id], learners.keys[learner.robot_id]),
             protocol,
-            keep,
+            thinning,
         )
-        for t in kept
-        for learner in kept
+        for t in robots
+        for learner in robots
         if t.robot_id != learner.robot_id
     ]
 
@@ -267,12 +268,15 @@ class Stage:
 
     branch: '' for a stage of the run; else the name of a branch that ``coro run`` does not
     need and runs not (``calibration``: the calibrate and pair-fit jobs, whose results the
-    config reads from a shipped ``[bodies]`` file; their own commands run them)."""
+    config reads from a shipped ``[bodies]`` file; their own commands run them).
+    after: the stages whose results this stage's jobs are planned from or read, known before
+    any job is (``coro dag`` draws these edges from the start)."""
 
     name: str
     specs: tuple[JobSpec, ...]
     note: str = ""
     branch: str = ""
+    after: tuple[str, ...] = ()
 
 
 #: The branch of the calibrate and pair-fit stages (``coro calibrate``, ``coro fit-pairs``).

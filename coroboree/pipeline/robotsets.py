@@ -122,6 +122,8 @@ def listed_robots(store: Store, legacy_path: Path, source: str) -> list[Robot]:
 def robot_set(cfg: ExperimentConfig, store: Store, source: str | None = None) -> list[Robot]:
     """The robots a config's sweep uses: 'legacy' (the study's 36), 'study' (its 31: the 36
     less its own foot-draggers, by its published mean inputs), 'evolved', or robot ids a,b,c."""
+    if source is None and cfg.robots.ids:
+        return listed_robots(store, cfg.robots.legacy_folder(), ",".join(cfg.robots.ids))
     source = source or cfg.robots.source
     if source in ("legacy", "study"):
         return study_robots(store, cfg.robots.legacy_folder(), kept_only=source == "study")

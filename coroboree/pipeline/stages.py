@@ -19,12 +19,12 @@ from coroboree.pipeline.plan import (
     evolution_plan,
     evolved_robots,
     free_specs,
-    kept_pair_robots,
     pair_specs,
     split_bodies,
     sweep_for,
     sweep_label,
-    teacher_keep,
+    sweep_robots,
+    teacher_thinning,
 )
 from coroboree.pipeline.robotsets import robots_in_store
 from coroboree.pipeline.social.freerun import FreeRuns, free_runs
@@ -56,11 +56,11 @@ def calibration_stage(cfg: ExperimentConfig, store: Store) -> Stage | None:
     study = list(store.iter_records(schemas.STUDY_FREE_RUNS.name))
     if not robots or not study:
         note = "known once 'coro calibrate' has read the study's free runs"
-        return Stage("calibrate", (), note, CALIBRATION)
+        return Stage("calibrate", (), note, CALIBRATION, ("import-legacy",))
     chain = cal.calibration_chain(cfg, store, robots[0].key, study[0].key)
     total = len(cfg.calibration.order) * cfg.calibration.rounds
     note = "" if len(chain) == total else f"{total - len(chain)} more known once these are done"
-    return Stage("calibrate", tuple(chain), note, CALIBRATION)
+    return Stage("calibrate", tuple(chain), note, CALIBRATION, ("import-legacy",))
 
 
 def import_stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
@@ -81,7 +81,8 @@ def import_stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
         rec = store.record(spec.kind, spec.key)
         at = f"study Γ={spec.params['gamma']:g}"
         known = () if rec is None else (analysis_spec(rec),)
-        out.append(Stage(f"analysis {at}", known, "" if known else "known once it is imported"))
+        note = "" if known else "known once it is imported"
+        out.append(Stage(f"analysis {at}", known, note, after=("import-legacy",)))
     return out
 
 
@@ -124,8 +125,8 @@ class FreeRunPlan:
         return self.learners.complete and self.teachers.complete
 
     @property
-    def kept(self) -> list[Robot]:
-        return kept_pair_robots(self.teachers, self.learners)
+    def stepping(self) -> list[Robot]:
+        return sweep_robots(self.teachers, self.learners)
 
 
 def free_run_plan(cfg: ExperimentConfig, store: Store, robots: list[Robot]) -> FreeRunPlan:
@@ -142,12 +143,13 @@ def evolution_stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
     """evolve → reevaluate → select → filter-evolve → robots, as far as known."""
     plan = evolution_plan(cfg, store)
     known = "" if plan.robots is not None else "known once every run is selected"
+    robots = (plan.robots,) if plan.robots else ()
     return [
         Stage("evolve", plan.evolve),
-        Stage("reevaluate", plan.reevaluate),
-        Stage("select", plan.select),
-        Stage("filter-evolve", plan.filters, known),
-        Stage("robots", (plan.robots,) if plan.robots else (), known),
+        Stage("reevaluate", plan.reevaluate, after=("evolve",)),
+        Stage("select", plan.select, after=("reevaluate",)),
+        Stage("filter-evolve", plan.filters, known, after=("select",)),
+        Stage("robots", robots, known, after=("select", "filter-evolve")),
     ]
 
 
@@ -156,19 +158,20 @@ def sweep_stages(
 ) -> list[Stage]:
     """One Γ and learned-stage variant: its pairs, the sweep gathering them, the traces of
     its telling pairs and its analysis (the last two known once the sweep is done)."""
-    keep = teacher_keep(cfg, store, free.teachers)
-    pairs = pair_specs(cfg, free.teachers, gamma, free.learners, keep, variant)
+    thinning = teacher_thinning(cfg, store, free.teachers)
+    pairs = pair_specs(cfg, free.teachers, gamma, free.learners, thinning, variant)
     at = sweep_label(cfg, gamma, variant)
-    out = [Stage(f"pairs {at}", tuple(p.spec for p in pairs))]
+    out = [Stage(f"pairs {at}", tuple(p.spec for p in pairs), after=("record-free",))]
     if not pairs:
         return out
     sweep = sweep_for(cfg, gamma, pairs)
-    out.append(Stage(f"pair-sweep {at}", (sweep,)))
+    out.append(Stage(f"pair-sweep {at}", (sweep,), after=(f"pairs {at}",)))
     rec = store.record(sweep.kind, sweep.key)
     note = "" if rec is not None else "known once the sweep is done"
     traces = () if rec is None else tuple(j.spec for j in telling_trace_jobs(store, rec))
-    out.append(Stage(f"pair-traces {at}", traces, note))
-    out.append(Stage(f"analysis {at}", () if rec is None else (analysis_spec(rec),), note))
+    out.append(Stage(f"pair-traces {at}", traces, note, after=(f"pairs {at}",)))
+    analysis = () if rec is None else (analysis_spec(rec),)
+    out.append(Stage(f"analysis {at}", analysis, note, after=(f"pair-sweep {at}",)))
     return out
 
 
@@ -182,15 +185,34 @@ def stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
     if cfg.robots.source == "evolved":
         out += evolution_stages(cfg, store)
     robots = config_robots(cfg, store)
+    source = robots_stage(cfg)
     if robots is None:
-        for name in ("record-free", "pairs", "pair-sweep"):
-            out.append(Stage(name, (), "known once the robots are"))
-        return out
+        note = "known once the robots are"
+        return [
+            *out,
+            Stage("record-free", (), note, after=source),
+            Stage("pairs", (), note, after=("record-free",)),
+            Stage("pair-sweep", (), note, after=("pairs",)),
+        ]
+    return out + social_stages(cfg, store, robots, source)
+
+
+def robots_stage(cfg: ExperimentConfig) -> tuple[str, ...]:
+    """The stage the config's robots come from: its evolution's robots job, or the import."""
+    return ("robots",) if cfg.robots.source == "evolved" else ("import-legacy",)
+
+
+def social_stages(
+    cfg: ExperimentConfig, store: Store, robots: list[Robot], source: tuple[str, ...] = ()
+) -> list[Stage]:
+    """The free runs of ``robots`` (planned from the stages ``source``), then per Γ and
+    learned-stage variant of the config its pairs, sweep, traces and analysis (``coro pairs``,
+    and ``coro run`` once the robots are known)."""
     free = free_run_plan(cfg, store, robots)
-    out.append(Stage("record-free", free.specs))
+    out = [Stage("record-free", free.specs, after=source)]
     if not free.complete:
-        out.append(Stage("pairs", (), "known once every free run is done"))
-        return out
+        note = "known once every free run is done"
+        return [*out, Stage("pairs", (), note, after=("record-free",))]
     for gamma in cfg.protocol.gammas:
         for variant in cfg.protocol.learned_stages:
             out += sweep_stages(cfg, store, free, gamma, variant)

@@ -30,11 +30,11 @@ from coroboree.report.sweeps.keeping import keeping_section
 from coroboree.report.sweeps.replication_section import replication_section
 from coroboree.report.sweeps.section import sweep_section
 from coroboree.report.sweeps.stats_tables import gamma_section, statistics_section
-from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.sweeps.verdict import headline
 from coroboree.report.template import esc, page
 from coroboree.store import schemas
 from coroboree.store.store import Store
+from coroboree.store.sweep import Sweep
 from coroboree.study.paper import PAPER_GAMMA
 
 __all__ = ["PAPER_GAMMA", "ReportInputs", "Sweep", "render_report"]

@@ -4,16 +4,11 @@ from __future__ import annotations
 
 from typing import Any
 
-from coroboree.store import schemas
-
-KIND_LABELS = {
-    schemas.LEGACY_PAIRS.name: "the study's published data",
-    schemas.PAIR_SWEEP.name: "our sweep",
-}
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 STAT_LABELS: dict[str, str] = {
     "gamma": "Γ, LIF decay rate (1/s)",
-    "n_robots": "robots kept (mean input as teacher > 0.5)",
+    "n_robots": f"robots kept (mean input as teacher > {FOOT_DRAGGER_INPUT:g})",
     "n_pairs": "teacher–learner pairs, n·(n−1)",
     "feedback_ran": "pairs whose feedback stage ran",
     "sync_success_count": "sync successes: d(x_S,x_F) > d(x_S,z_T) (pairs)",

@@ -44,7 +44,6 @@ def save(fig, path) -> None:
 
 # --- additions for the sweep report ------------------------------------------------
 
-MORPH_ORDER = ("quad", "hex")
 MORPH_COLORS = {"quad": "#8c2d04", "hex": "#08519c"}
 MISSING_COLOR = "#cfcfcf"  # no value (NaN): neutral, outside every colour map used
 DIAGONAL_COLOR = "#ffffff"  # self-pairs, never tested

@@ -91,6 +91,8 @@ HEX = Morphology(
 )
 
 MORPHOLOGIES: dict[str, Morphology] = {"quad": QUAD, "hex": HEX}
+#: The morphologies' names, in the order every loop, table and figure uses.
+MORPHOLOGY_NAMES: tuple[str, ...] = tuple(MORPHOLOGIES)
 
 
 def get_morphology(name: str) -> Morphology:

@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from coroboree.errors import CoroError
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.genome import ControllerSpec, GenotypeError, check_genes, decode_controller
 from coroboree.robot.morphology import MORPHOLOGIES, get_morphology
 
@@ -36,7 +37,7 @@ class Robot:
         }
 
 
-def assemble(robot: Robot, body_params: Any) -> tuple[Any, Any]:
+def assemble(robot: Robot, body_params: BodyParams) -> tuple[Any, Any]:
     """The robot's controller (numba backend) on a MuJoCo body built from ``body_params``.
 
     body_params: a QuadrupedParams / HexapodParams (``bodies.registry.body_params``);

@@ -24,6 +24,7 @@ from coroboree.errors import LegacyDataError
 from coroboree.robot.genome import GenotypeError, check_genes
 from coroboree.robot.morphology import get_morphology
 from coroboree.store.schemas import LEGACY_MEASURES
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 GAMMA_BY_SWEEP = {3: 5.0, 4: 10.0, 5: 15.0, 6: 20.0}
 
@@ -294,7 +295,7 @@ class StudyFreeRuns:
     Per robot id: its mean input as a teacher (row mean over learners), its free
     period (s, the study's reported lag: one frame less than the true lag) and
     free height (the study's own units) as a learner; per (teacher, learner)
-    d(x_F, z_T); draggers: mean input ≤ 0.5; digests of the files read.
+    d(x_F, z_T); draggers: mean input ≤ FOOT_DRAGGER_INPUT; digests of the files read.
     """
 
     robot_ids: tuple[str, ...]
@@ -306,7 +307,7 @@ class StudyFreeRuns:
 
     @property
     def draggers(self) -> tuple[str, ...]:
-        return tuple(r for r in self.robot_ids if self.mean_input[r] <= 0.5)
+        return tuple(r for r in self.robot_ids if self.mean_input[r] <= FOOT_DRAGGER_INPUT)
 
 
 def _median(values: list[float | None]) -> float:

@@ -23,6 +23,10 @@ PAPER_PRINTED: dict[str, tuple[float, str]] = {
 
 PAPER_GAMMA = 10.0  # Γ (1/s) of the study's published pair tables and printed numbers
 
+#: The study's foot-dragger rule (§3.3): a robot whose mean input as a teacher is at most this
+#: (z_T per frame of its free run) barely lifts its feet; it teaches no one and is left out.
+FOOT_DRAGGER_INPUT = 0.5
+
 DENOMINATOR_NOTE = (
     "The paper's 43.5 % and 15.7 % 'of all pairs' are 432/992 and 156/992: the "
     "published analysis divided by n·(n+1) = 31·32 instead of the n·(n−1) = 930 "

@@ -105,15 +105,15 @@ def test_thinning_probabilities_fit_the_study_median_mean_input(legacy_dir, tmp_
     )
     robots = api.robot_set(cfg, st, "study")
     loud = {r.robot_id: {"mean_input": 20.0 + i, "dragger": False} for i, r in enumerate(robots)}
-    keep = plan.teacher_keep(cfg, st, FreeRuns(tuple(robots), {}, loud))
+    keep = plan.teacher_thinning(cfg, st, FreeRuns(tuple(robots), {}, loud))
     published, kept = study_teacher_inputs(st), study_robot_ids(st)
     for morph in ("quad", "hex"):
         ours = np.median([v["mean_input"] for k, v in loud.items() if k.startswith(morph)])
         theirs = np.median([published[r] for r in kept if r.startswith(morph)])
         assert keep[morph] == pytest.approx(theirs / ours) and 0 < keep[morph] < 1
     quiet = {k: {"mean_input": 0.6, "dragger": False} for k in loud}
-    assert plan.teacher_keep(cfg, st, FreeRuns(tuple(robots), {}, quiet)) == {
+    assert plan.teacher_thinning(cfg, st, FreeRuns(tuple(robots), {}, quiet)) == {
         "quad": 1.0,
         "hex": 1.0,
     }
-    assert plan.teacher_keep(ExperimentConfig(), st, FreeRuns(tuple(robots), {}, loud)) is None
+    assert plan.teacher_thinning(ExperimentConfig(), st, FreeRuns(tuple(robots), {}, loud)) is None

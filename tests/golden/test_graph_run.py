@@ -53,10 +53,15 @@ def test_run_executes_exactly_the_graph_that_status_lists(legacy_dir, tmp_path):
     listed = {s.key for st in config_stages(cfg, store) if not st.branch for s in st.specs}
     assert stored_keys(store) == listed
     assert result.graph.ran == listed  # every one of them ran in this run
+    stages = config_stages(cfg, store)
+    where = {s.key: st.name for st in stages for s in st.specs}
+    for st in stages:  # the edges coro dag draws before any job is known cover the jobs' inputs
+        sources = {where.get(k, "?") for s in st.specs for k in s.inputs.values()} - {st.name}
+        assert sources <= set(st.after), (st.name, sources, st.after)
     robots = {r.robot_id for r in result.free.free.robots}
     assert robots == set(ROBOTS)  # the config's ids, not the study's 31
     pairs = next(r for r in rows if r["stage"] == "pairs Γ=10")
-    assert pairs["jobs"] == len(result.free.kept) * (len(result.free.kept) - 1)
+    assert pairs["jobs"] == len(result.free.stepping) * (len(result.free.stepping) - 1)
     again = api.run_pipeline(cfg, store, report_dir=tmp_path / "report")  # nothing left to do
     assert not again.graph.ran
     assert [r.already_done for r in again.reports()] == [r.total for r in again.reports()]

@@ -82,27 +82,32 @@ def test_noise_in_the_test_split_leaves_the_training_split_unchanged(legacy_dir,
 def _tiny_fit(tmp_path: Path, legacy: Path, name: str):
     cfg_path = tmp_path / f"{name}.toml"
     cfg_path.write_text(
-        f'extends = "{REPO / "configs" / "study-7ms-pairs.toml"}"\n'
+        f'extends = "{REPO / "configs" / "experimental" / "study-7ms-pairs.toml"}"\n'
         f'bodies_from = "{name}-fitted.toml"\n'
         f'[robots]\nlegacy_path = "{legacy}"\n'
         "[protocol]\nseconds = 10.0\n"
         '[runner]\nbackend = "sequential"\nworkers = 1\n'
-        f'[pair_fit]\nstart = "{REPO / "configs" / "calibrated-7ms.toml"}"\n'
+        f'[pair_fit]\nstart = "{REPO / "configs" / "bodies" / "calibrated-7ms.toml"}"\n'
         'robots = "quad_00,quad_01,quad_02,hex_00,hex_01"\npopulation = 2\ngenerations = 1\n'
     )
     cfg = load_config(cfg_path, bodies_optional=True)
     store = Store(tmp_path / f"{name}-store")
-    result = api.run_pair_fit(cfg, store, cfg_path)
-    # coro status CONFIG shows the fit as a stage after the calibration's
+    return api.run_pair_fit(cfg, store, cfg_path), cfg, store
+
+
+def _status_shows_the_fit(cfg, store) -> None:
+    """``coro status CONFIG`` shows the fit as a stage after the calibration's (status keys the
+    import of the study's data by its files' digests, so it hashes every file: it runs after
+    the reads of the fit are taken)."""
     rows = {r["stage"]: r for r in api.pipeline_status(cfg, store)}
     assert (rows["pair-fit"]["jobs"], rows["pair-fit"]["done"]) == (1, 1)
     assert list(rows).index("pair-fit") == list(rows).index("calibrate") + 1
-    return result
 
 
 def test_the_fit_reads_no_test_split_value(legacy_dir, tmp_path, files_read):
-    (real, written) = _tiny_fit(tmp_path, legacy_dir, "real")
+    (real, written), cfg, store = _tiny_fit(tmp_path, legacy_dir, "real")
     published = {p.name for p in files_read if p.parent.name == "paper4_data"}
+    _status_shows_the_fit(cfg, store)
     allowed = {f"singlet_adaptthresh4_{s}.txt" for s in (*CALIBRATION_STEMS, *PAIR_FIT_STEMS)}
     assert (
         published <= allowed
@@ -118,7 +123,7 @@ def test_the_fit_reads_no_test_split_value(legacy_dir, tmp_path, files_read):
         assert not any(forbidden in name for name in published)
 
     noisy = _scrambled_copy(legacy_dir, tmp_path / "legacy-noise", "test", seed=2)
-    (again, _) = _tiny_fit(tmp_path, noisy, "noisy")
+    (again, _), _, _ = _tiny_fit(tmp_path, noisy, "noisy")
     assert again.key != real.key  # other file digests: the fit ran again from nothing
     columns = ["generation", "index", "x", "overrides", "loss", "terms", "targets"]
     pd.testing.assert_frame_equal(again.candidates[columns], real.candidates[columns])

@@ -19,7 +19,8 @@ REPO = Path(__file__).resolve().parents[2]
 
 @pytest.mark.parametrize("name", sorted(api._HOMES))
 def test_every_listed_name_is_in_its_module(name):
-    module = importlib.import_module(f"coroboree.api.{api._HOMES[name]}")
+    home = api._HOMES[name]
+    module = importlib.import_module(home if "." in home else f"coroboree.api.{home}")
     assert getattr(api, name) is getattr(module, name)
 
 

@@ -165,8 +165,9 @@ def test_cmaes_resumes_from_a_checkpoint_bit_for_bit():
 
 
 def test_calibration_target(tmp_path):
-    """``coro calibrate``'s --write default: the file bodies_from names, else calibrated.toml,
-    beside the config; an explicit --write wins."""
+    """``coro calibrate``'s --write default: the file bodies_from names, else calibrated.toml in
+    the bodies/ folder beside the config (or beside its experimental/ folder) when there is one,
+    else beside the config; an explicit --write wins."""
     import dataclasses
     from pathlib import Path
 
@@ -180,3 +181,13 @@ def test_calibration_target(tmp_path):
         cfg = dataclasses.replace(ExperimentConfig(), bodies_from=own)
         assert api.calibration_target(cfg, config, None) == tmp_path / "sub" / "calibrated.toml"
     assert api.calibration_target(cfg, config, Path("x.toml")) == Path("x.toml")
+    (tmp_path / "sub" / "bodies").mkdir(parents=True)
+    bodies = tmp_path / "sub" / "bodies" / "calibrated.toml"
+    assert api.calibration_target(cfg, config, None) == bodies
+    assert api.calibration_target(cfg, tmp_path / "sub" / "experimental" / "x.toml", None) == bodies
+    assert api.calibration_target(cfg, tmp_path / "sub" / "other" / "x.toml", None) == (
+        tmp_path / "sub" / "other" / "calibrated.toml"
+    )
+    cfg = dataclasses.replace(cfg, bodies_from="../bodies/calibrated-7ms.toml")
+    target = api.calibration_target(cfg, tmp_path / "sub" / "experimental" / "x.toml", None)
+    assert target == tmp_path / "sub" / "bodies" / "calibrated-7ms.toml"

@@ -63,10 +63,12 @@ def test_bad_configs_fail_with_the_key(tmp_path, files, needle):
         load_config(tmp_path / "a.toml")
 
 
-@pytest.mark.parametrize("name", sorted(p.name for p in (REPO / "configs").glob("*.toml")))
-def test_the_shipped_configs_load(name):
-    cfg = load_config(REPO / "configs" / name, bodies_optional=True)
+@pytest.mark.parametrize(
+    "rel", sorted(str(p.relative_to(REPO / "configs")) for p in (REPO / "configs").rglob("*.toml"))
+)
+def test_the_shipped_configs_load(rel):
+    cfg = load_config(REPO / "configs" / rel, bodies_optional=True)
     assert cfg.name
-    if name.startswith(("study", "ablation")):
+    if Path(rel).name.startswith(("study", "ablation")):
         assert cfg.robots.source == "study" and cfg.protocol.stage_seeds == "pair"
         assert cfg.protocol.period == "authors" and cfg.protocol.homeostasis == "published"

@@ -61,10 +61,12 @@ def test_a_missing_measure_and_the_robot_set_are_penalised():
 
 
 def test_the_shipped_pair_fit_config_reads_its_start_bodies():
-    cfg = load_config(REPO / "configs" / "study-7ms-pairs.toml", bodies_optional=True)
-    start = load_config(REPO / "configs" / "study-7ms.toml")
+    cfg = load_config(
+        REPO / "configs" / "experimental" / "study-7ms-pairs.toml", bodies_optional=True
+    )
+    start = load_config(REPO / "configs" / "experimental" / "study-7ms.toml")
     assert cfg.pair_fit.start_bodies == start.bodies and start.bodies
-    assert Path(cfg.pair_fit.start).name == "calibrated-7ms.toml"
+    assert Path(cfg.pair_fit.start) == REPO / "configs" / "bodies" / "calibrated-7ms.toml"
     space = fit_space(cfg)
     assert {(m, n) for m, n, _, _ in space.dims} == {
         ("quad", "sensor.debounce"),

@@ -347,12 +347,17 @@ def test_every_command_takes_store_and_debug_and_usage_errors_exit_2():
 
 
 def config_bullets() -> list[tuple[str, str]]:
-    """(config name, bullet text) of each ``- `configs/NAME.toml` — …`` of the Configs section."""
+    """(config name, its text) of each ``- `configs/NAME.toml` — …`` of the Configs section; a
+    bullet naming several configs (`` `configs/A.toml`, `configs/B.toml` — a; b``) gives each
+    its own ``;`` part when there is one per config, else the whole text."""
     out = []
     for line in bullets("Configs"):
-        m = re.match(r"- `configs/([\w.-]+)\.toml` — (.*)", line)
+        m = re.match(r"- ((?:`configs/[\w.-]+\.toml`(?:, )?)+) — (.*)", line)
         if m:
-            out.append((m[1], m[2]))
+            names = re.findall(r"`configs/([\w.-]+)\.toml`", m[1])
+            parts = m[2].split("; ")
+            parts = parts if len(parts) == len(names) else [m[2]] * len(names)
+            out += list(zip(names, parts, strict=True))
     return out
 
 

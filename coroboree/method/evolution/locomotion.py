@@ -4,10 +4,10 @@ evaluation function (F1–F4, maximised; frames of 15 ms)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.control.params import seconds_to_frames
 
 WORST_LOCOMOTION = -1e6  # every objective of a genotype whose simulation failed
@@ -30,7 +30,7 @@ class LocomotionTask:
     seeds: tuple[int, ...]
     stage_frames: int = STAGE_FRAMES
     ramp_frames: int = EVOLUTION_RAMP_FRAMES
-    body: Any = None
+    body: BodyParams | None = None
     lateral: str = "paper"
 
 

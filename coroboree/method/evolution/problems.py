@@ -29,6 +29,7 @@ from coroboree.method.evolution.locomotion import (
     evaluate_locomotion,
 )
 from coroboree.method.evolution.settings import EvolutionConfig, FilterEvolutionConfig
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.control.params import seconds_to_frames
 from coroboree.robot.morphology import get_morphology
 from coroboree.seeds import derive_seed
@@ -152,7 +153,7 @@ class LocomotionProblem(BatchProblem):
         evaluations: int = 3,
         stage_frames: int = STAGE_FRAMES,
         ramp_frames: int = EVOLUTION_RAMP_FRAMES,
-        body: Any = None,
+        body: BodyParams | None = None,
         lateral: str = "paper",
         runner: Runner | None = None,
         chunk_size: int | None = None,
@@ -219,7 +220,7 @@ class EntrainmentProblem(BatchProblem):
         drive: float = 0.5,
         direction: float | None = None,
         ramp_frames: int = EVOLUTION_RAMP_FRAMES,
-        body: Any = None,
+        body: BodyParams | None = None,
         runner: Runner | None = None,
         chunk_size: int | None = None,
     ) -> None:
@@ -280,7 +281,7 @@ def locomotion_problem(
     cfg: EvolutionConfig,
     base_seed: int,
     *,
-    body: Any = None,
+    body: BodyParams | None = None,
     runner: Runner | None = None,
     chunk_size: int | None = None,
 ) -> LocomotionProblem:
@@ -307,7 +308,7 @@ def entrainment_problem(
     *,
     drive: float = 0.5,
     direction: float | None = None,
-    body: Any = None,
+    body: BodyParams | None = None,
     runner: Runner | None = None,
     chunk_size: int | None = None,
 ) -> EntrainmentProblem:

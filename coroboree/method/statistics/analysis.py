@@ -15,8 +15,7 @@ import pandas as pd
 from scipy.stats import mannwhitneyu
 
 from coroboree.store import schemas
-
-FOOT_DRAGGER_INPUT = 0.5
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 STAT_KEYS = schemas.STAT_KEYS  # one list, beside the statistics table's schema
 

@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import pandas as pd
 
-from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
 from coroboree.method.statistics.decomposition import (
     LEVEL,
     MIN_ROBOTS,
@@ -31,6 +30,7 @@ from coroboree.method.statistics.decomposition import (
     numeric_column,
     sample_masks,
 )
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 #: The bootstrap's default number of draws (replicates).
 DEFAULT_DRAWS = 2000

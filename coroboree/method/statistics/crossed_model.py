@@ -19,7 +19,6 @@ import numpy as np
 import pandas as pd
 from scipy.stats import norm
 
-from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
 from coroboree.method.statistics.decomposition import (
     LEVEL,
     MIN_ROBOTS,
@@ -27,6 +26,7 @@ from coroboree.method.statistics.decomposition import (
     numeric_column,
     sample_masks,
 )
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 
 @dataclass(frozen=True)

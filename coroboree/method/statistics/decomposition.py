@@ -28,11 +28,11 @@ from scipy.stats import wilcoxon
 
 from coroboree.errors import CoroError
 from coroboree.method.statistics.analysis import (
-    FOOT_DRAGGER_INPUT,
     kept_pairs,
     median_or_none,
     sweep_statistics,
 )
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 #: The columns the statistics read.
 REQUIRED_COLUMNS = (

@@ -31,7 +31,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
 from coroboree.method.statistics.crossed_bootstrap import (
     BOOTSTRAP_KEYS,
     BOOTSTRAP_STATISTICS,
@@ -50,6 +49,7 @@ from coroboree.method.statistics.decomposition import (
     decomposition,
 )
 from coroboree.store.schemas import DECOMPOSITION_SECTIONS
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 __all__ = [
     "BOOTSTRAP_KEYS",

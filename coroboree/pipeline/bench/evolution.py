@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from coroboree.errors import CoroError
+from coroboree.robot.bodies.base import BodyParams
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 
 if TYPE_CHECKING:
     from coroboree.config import (
@@ -102,7 +104,7 @@ def bench_evolve(
     individuals: int,
     runner: RunnerConfig,
     seed: int = 11,
-    body: Any = None,
+    body: BodyParams | None = None,
     candidate: Any = None,
 ) -> list[EvolveBench]:
     """Time ``individuals`` random genotypes' locomotion evaluations (the config's evaluations and
@@ -196,7 +198,7 @@ def bench_generations(
     evo: EvolutionConfig,
     runner: RunnerConfig,
     generations: int,
-    body: Any,
+    body: BodyParams,
     seed: int = 11,
 ) -> GenerationBench:
     """Run ``generations`` generations (the initial population counts as the first) of the
@@ -280,7 +282,7 @@ def bench_evolution(
             body=cfg.body(m),
             candidate=cand and cand.body(m),
         )
-        for m in ("quad", "hex")
+        for m in MORPHOLOGY_NAMES
     ]
     benches = tuple(b for pair in timed for b in pair)
     frames, hours = projection(_with_paper(cfg), benches, workers)
@@ -332,5 +334,5 @@ def generations_bench(cfg: ExperimentConfig, generations: int = 2) -> list[Gener
         raise CoroError(f"--generations must be at least 1, got {generations}")
     return [
         bench_generations(m, cfg.evolution, cfg.runner, generations, cfg.body(m))
-        for m in ("quad", "hex")
+        for m in MORPHOLOGY_NAMES
     ]

@@ -18,6 +18,7 @@ from coroboree.config import ExperimentConfig, RunnerConfig
 from coroboree.errors import ConfigError, CoroError
 from coroboree.pipeline import plan
 from coroboree.pipeline.social.freerun import FreeRuns
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 from coroboree.robot.robot import Robot, assemble
 from coroboree.robot.sim.compiled import replay_physics
 from coroboree.robot.sim.episode import run_episode
@@ -288,7 +289,7 @@ def with_physics(cfg: ExperimentConfig, physics: dict[str, dict[str, Any]]) -> E
     checked as a config's ``[bodies]`` would be."""
 
     def merged(bodies: dict[str, dict[str, Any]]) -> dict[str, dict[str, Any]]:
-        return {m: {**bodies.get(m, {}), **physics.get(m, {})} for m in ("quad", "hex")}
+        return {m: {**bodies.get(m, {}), **physics.get(m, {})} for m in MORPHOLOGY_NAMES}
 
     out = dataclasses.replace(cfg, bodies=merged(cfg.bodies))
     if cfg.teacher_bodies_from:

@@ -22,9 +22,11 @@ from coroboree.pipeline.bench.frames import with_physics
 from coroboree.pipeline.jobs import SILENT, Job, Progress, run_jobs
 from coroboree.pipeline.social.freerun import FreeRuns, compute_free, free_runs
 from coroboree.pipeline.social.sweeps import run_gathering
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 from coroboree.robot.robot import Robot
 from coroboree.store import schemas
 from coroboree.store.store import Store
+from coroboree.study.paper import PAPER_GAMMA
 
 
 @dataclass(frozen=True)
@@ -100,7 +102,9 @@ def replicate_runs(
     planned = []
     for s in specs:
         fr = free_runs(store, chosen, s)
-        planned.append(plan.pair_specs(cfg, fr, gamma, keep=plan.teacher_keep(cfg, store, fr)))
+        planned.append(
+            plan.pair_specs(cfg, fr, gamma, thinning=plan.teacher_thinning(cfg, store, fr))
+        )
     jobs = [Job(p.spec, compute_pair, p.label) for ps in planned for p in ps]
     run_jobs(
         store, jobs, cfg.runner, f"pairs Γ={gamma:g}, {label}", retry_failed=True, progress=progress
@@ -140,7 +144,7 @@ def gait_check(
     store: Store,
     physics: dict[str, dict[str, Any]],
     study: FreeRuns,
-    gamma: float = 10.0,
+    gamma: float = PAPER_GAMMA,
     replicates: int = 3,
     per_morphology: int = 5,
     progress: Progress = SILENT,
@@ -154,8 +158,8 @@ def gait_check(
     candidate = candidate_bodies(cfg, physics, replicates)
     robots = list(study.robots)
     chosen: list[str] = []
-    for m in ("quad", "hex"):
-        chosen += [r.robot_id for r in study.kept if r.morphology == m][:per_morphology]
+    for m in MORPHOLOGY_NAMES:
+        chosen += [r.robot_id for r in study.stepping if r.morphology == m][:per_morphology]
     reps = range(replicates)
     ref = replicate_runs(cfg, store, robots, reps, chosen, gamma, "reference", progress)
     new = replicate_runs(candidate, store, robots, reps, chosen, gamma, "candidate", progress)

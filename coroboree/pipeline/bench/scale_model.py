@@ -1,16 +1,19 @@
 """A model of the paper's scale on W workers from measured task times and overheads.
 
-Evolution runs one NSGA-III run after another (each evolution and filter-evolution job runs
-in the ``coro`` process; its evaluations are the parallel part), and a generation waits for
-its slowest evaluation: its wall time is the makespan of its population's evaluations handed
-in order to the first free worker, each evaluation lengthened by the backend's per-task
-overhead, and never less than the scheduler's serial cost of the generation's tasks. Pair
-jobs are independent: a sweep is one makespan of all its jobs, each lengthened by the
-per-task overhead and the store's cost of a job; where several jobs go in one task (Dask's
-batches of cheap jobs, ``dask_backend.dask_batch``), each job bears its share of the per-task costs. Task times are drawn from measured samples
-(seeded), so the makespan sees their spread. Where workers share fewer cores than there are
-workers (16 processes on this 2-core machine), all the CPU work — the tasks', the store's and
-the machinery's own — over the cores bounds a batch too.
+Two schedules of the same tasks. Stage by stage (``stage_seconds``: ``coro`` before its
+engine): NSGA-III runs one after another (each evolution and filter-evolution job in the
+``coro`` process, its evaluations the parallel part), a generation waiting for its slowest
+evaluation — its wall time the makespan of its population's evaluations handed in order to
+the first free worker, each lengthened by the backend's per-task overhead, and never less
+than the scheduler's serial cost of its tasks — and a sweep one makespan of all its pair
+jobs. The engine's (``chains_seconds``): every run is a chain of generations, all chains side
+by side on one pool, a generation's evaluations released when the one before it ends, so a
+slow evaluation holds up only its own run. Pair jobs bear the per-task overhead and the
+store's cost of a job; where several go in one task (Dask's batches of cheap jobs,
+``dask_settings.dask_batch``) each bears its share of the per-task costs. Task times are
+drawn from measured samples (seeded), so the makespan sees their spread. Where workers share
+fewer cores than there are workers (16 processes on this 2-core machine), all the CPU work —
+the tasks', the store's and the machinery's own — over the cores bounds a batch too.
 
 All times are seconds.
 """

@@ -40,12 +40,13 @@ from coroboree.pipeline.calibration.problem import (
 from coroboree.pipeline.jobs import Progress
 from coroboree.robot.bodies.registry import body_from_key, body_params, params_dict
 from coroboree.robot.control.params import seconds_to_frames
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 from coroboree.seeds import derive_seed
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store, job_spec
 from coroboree.study.legacy import StudyFreeRuns
 
-MORPHS = ("quad", "hex")
+MORPHS = MORPHOLOGY_NAMES
 
 
 # --- the study's free-run data ------------------------------------------------------------

@@ -36,15 +36,17 @@ from coroboree.pipeline.robotsets import LEGACY_KIND, robots_in_store
 from coroboree.pipeline.social.freerun import compute_free, free_runs
 from coroboree.pipeline.social.pairs import compute_pair
 from coroboree.robot.bodies.registry import body_params, overrides_from, params_dict
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 from coroboree.robot.robot import Robot
 from coroboree.seeds import derive_seed
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store, job_spec
 from coroboree.study.legacy import load_study_free_runs
 from coroboree.study.pair_split import StudyPairSplit, learner_split, load_pair_split
+from coroboree.study.paper import PAPER_GAMMA
 
-MORPHS = ("quad", "hex")
-GAMMA = 10.0  # the study's sweep whose pair outcomes the split is drawn from
+MORPHS = MORPHOLOGY_NAMES
+GAMMA = PAPER_GAMMA  # the study's sweep whose pair outcomes the split is drawn from
 
 
 @dataclass(frozen=True)
@@ -139,6 +141,9 @@ def fit_spec(
     )
 
 
+AFTER = ("import-legacy",)  # the pair-fit job is planned from the study's imported robots
+
+
 def fit_stage(cfg: ExperimentConfig, store: Store) -> plan.Stage | None:
     """The config's pair-fit job as a stage (``coro status``, ``dag``, ``gc``), when it has a
     ``[pair_fit]`` space; read-only: the study's robots must already be in the store."""
@@ -146,16 +151,15 @@ def fit_stage(cfg: ExperimentConfig, store: Store) -> plan.Stage | None:
         return None
     robots, unknown = _named(cfg, robots_in_store(store, LEGACY_KIND))
     if not robots or unknown:
-        return plan.Stage(
-            "pair-fit", (), "known once the study's robots are imported", plan.CALIBRATION
-        )
+        note = "known once the study's robots are imported"
+        return plan.Stage("pair-fit", (), note, plan.CALIBRATION, AFTER)
     folder = cfg.robots.legacy_folder()
     if not folder.is_dir():
         note = f"known once the study's data is found ({folder})"
-        return plan.Stage("pair-fit", (), note, plan.CALIBRATION)
+        return plan.Stage("pair-fit", (), note, plan.CALIBRATION, AFTER)
     split = load_pair_split(folder, "train")
     spec = fit_spec(cfg, fit_space(cfg), robots, split)
-    return plan.Stage("pair-fit", (spec,), branch=plan.CALIBRATION)
+    return plan.Stage("pair-fit", (spec,), branch=plan.CALIBRATION, after=AFTER)
 
 
 @dataclass(frozen=True)
@@ -192,10 +196,10 @@ def score_candidate(
     jobs = [Job(specs[r.robot_id], compute_free, r.robot_id) for r in robots]
     run_jobs(store, jobs, cfg.runner, f"record-free {label}", retry_failed=True, progress=progress)
     free = free_runs(store, robots, specs)
-    keep = plan.teacher_keep(ccfg, store, free)
+    thinning = plan.teacher_thinning(ccfg, store, free)
     planned = [
         p
-        for p in plan.pair_specs(ccfg, free, GAMMA, keep=keep)
+        for p in plan.pair_specs(ccfg, free, GAMMA, thinning=thinning)
         if learner_split(p.spec.params["learner_id"]) == "train"
     ]
     pairs = [Job(p.spec, compute_pair, p.label) for p in planned]

@@ -23,6 +23,7 @@ from coroboree.method.calibration import (
     run_candidate,
 )
 from coroboree.method.evolution.problems import BatchProblem, Runner
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.bodies.registry import body_params, overrides_from, params_dict
 from coroboree.seeds import derive_seed
 from coroboree.store.store import JobSpec
@@ -67,7 +68,7 @@ def decode(morphology: str, space: dict[str, tuple[float, float]], x: np.ndarray
 
 
 def candidate_task(
-    body: Any,
+    body: BodyParams,
     rows: list[dict[str, Any]],
     n_frames: int,
     drive: float,

@@ -5,6 +5,7 @@ bodies from the record-free runs of the study's robots)."""
 from __future__ import annotations
 
 import json
+import os
 from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
@@ -22,7 +23,10 @@ from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store
 from coroboree.study.legacy import StudyFreeRuns
 
-#: What ``--write`` defaults to beside the config when its bodies_from names no file.
+#: What ``--write`` defaults to when the config's bodies_from names no file: in the folder
+#: ``bodies/`` beside the config (for a config in ``experimental/``, the one beside that
+#: folder) when there is one, as in the shipped configs and ``coro init``'s copies, else
+#: beside the config.
 CALIBRATED_FILE = "calibrated.toml"
 
 
@@ -38,10 +42,23 @@ class CalibrationResult:
 
 def calibration_target(cfg: ExperimentConfig, config_path: Path, write: Path | None) -> Path:
     """Where ``coro calibrate CONFIG`` writes the calibrated bodies: ``write`` when given, else
-    the file CONFIG's ``bodies_from`` names (``calibrated.toml`` when it names none or
-    "default"), beside CONFIG."""
-    own = cfg.bodies_from if cfg.bodies_from not in ("", "default") else CALIBRATED_FILE
-    return write if write is not None else Path(config_path).parent / own
+    the file CONFIG's ``bodies_from`` names (relative to CONFIG's file; a built-in config's
+    name finds its file), else ``calibrated.toml`` (see :data:`CALIBRATED_FILE`)."""
+    from coroboree.config.loading import BODIES_FOLDER, EXPERIMENTAL_FOLDER, resolve_config
+
+    if write is not None:
+        return write
+    try:
+        folder = resolve_config(config_path).parent
+    except CoroError:  # not a file yet (nor a built-in name): where it would be
+        folder = Path(config_path).parent
+    if cfg.bodies_from not in ("", "default"):
+        return Path(os.path.normpath(folder / cfg.bodies_from))
+    up = folder.parent if folder.name == EXPERIMENTAL_FOLDER else folder
+    for bodies in dict.fromkeys((folder / BODIES_FOLDER, up / BODIES_FOLDER)):
+        if bodies.is_dir():
+            return bodies / CALIBRATED_FILE
+    return folder / CALIBRATED_FILE
 
 
 def run_calibrate(

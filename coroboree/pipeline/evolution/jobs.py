@@ -30,11 +30,12 @@ from coroboree.method.evolution.problems import Runner
 from coroboree.pipeline.jobs import Progress
 from coroboree.robot.bodies.registry import body_from_key, params_dict
 from coroboree.robot.control.params import FRAME_SECONDS, seconds_to_frames
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 from coroboree.seeds import derive_seed
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord, JobSpec, Store, job_spec
 
-MORPHS = ("quad", "hex")
+MORPHS = MORPHOLOGY_NAMES
 Z_MAX = 100
 SELECT_RAMP_FRAMES = 50
 

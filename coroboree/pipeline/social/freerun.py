@@ -14,14 +14,14 @@ import numpy as np
 import pyarrow as pa
 
 from coroboree.method.gaits import summarise
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.bodies.registry import body_from_key, params_dict
 from coroboree.robot.control.params import BURN_IN_SUBSTEPS, FRAME_SECONDS, seconds_to_frames
 from coroboree.robot.robot import Robot, assemble, robot_from_genes
 from coroboree.robot.sim.episode import Trajectory, run_episode
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord, JobSpec, Store, job_spec
-
-DRAGGER_INPUT = 0.5
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 
 @dataclass(frozen=True)
@@ -37,7 +37,9 @@ class FreeRunSettings:
         return seconds_to_frames(self.seconds)
 
 
-def free_spec(robot: Robot, settings: FreeRunSettings, body: Any, replicate: int = 0) -> JobSpec:
+def free_spec(
+    robot: Robot, settings: FreeRunSettings, body: BodyParams, replicate: int = 0
+) -> JobSpec:
     """The record-free job of one robot on the body ``body`` (QuadrupedParams / HexapodParams).
 
     replicate: 0 is the robot's free run; k > 0 the same run with other seeds (its key, and so
@@ -100,7 +102,7 @@ def compute_free(spec: JobSpec, store: Store | None = None) -> dict[str, pa.Tabl
         **s.as_dict(),
         "morphology": robot.morphology,
         "seed": seed,
-        "dragger": s.mean_input <= DRAGGER_INPUT,
+        "dragger": s.mean_input <= FOOT_DRAGGER_INPUT,
     }
     row.pop("seconds")
     summary = schemas.table_from_rows([row], schemas.FREE_SUMMARY)
@@ -194,8 +196,8 @@ class FreeRuns:
         return all(r.robot_id in self.summaries for r in self.robots)
 
     @property
-    def kept(self) -> list[Robot]:
-        """The robots that step (mean input > 0.5), in robot-set order."""
+    def stepping(self) -> list[Robot]:
+        """The robots that step (mean input > FOOT_DRAGGER_INPUT), in robot-set order."""
         return [
             r
             for r in self.robots

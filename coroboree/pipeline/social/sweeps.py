@@ -27,6 +27,7 @@ from coroboree.pipeline.social.pairs import (
 )
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord, Store, StoreError
+from coroboree.store.sweep import Sweep
 from coroboree.study.paper import PAPER_GAMMA
 
 if TYPE_CHECKING:
@@ -69,48 +70,6 @@ def over_study_robots(pairs: pd.DataFrame, study_ids: Sequence[str] | None) -> b
 # --- gathering the sweeps of a store -----------------------------------------------------------
 
 
-@dataclass(frozen=True)
-class StoredSweep:
-    """One pair sweep of the store (the study's or ours) with what its analysis job stored.
-
-    gamma: Γ (1/s) from its table, else its parameters; stats: the analysis job's statistics
-    (``analysis.STAT_KEYS``), None when the job failed or is unreadable, ``stats_error`` then
-    its recorded error ('' if none); robots: the robot set in words; study_robots: whether it
-    is over the study's own robots; inference: the analysis job's inference
-    (``method.inference.inference_summary``'s shape, default draws and seed), or
-    ``{"reason": ...}`` where it could not be had.
-    """
-
-    rec: JobRecord
-    pairs: pd.DataFrame
-    gamma: float
-    stats: dict[str, Any] | None
-    stats_error: str
-    robots: str
-    study_robots: bool
-    inference: dict[str, Any] | None = None
-
-    @property
-    def legacy(self) -> bool:
-        return self.rec.kind == schemas.LEGACY_PAIRS.name
-
-    @property
-    def config(self) -> str:
-        """The config that made a sweep of ours (from its done-record), or ''."""
-        return str(self.rec.done.get("info", {}).get("config", ""))
-
-    @property
-    def learned_stage(self) -> str:
-        """The sweep's learned-stage variant ("paper" for the study's and the paper's rule)."""
-        return sweep_learned_stage(self.rec)
-
-
-def sweep_learned_stage(rec: JobRecord) -> str:
-    """A sweep's learned-stage variant, from its parameters ("paper" when they name none)."""
-    protocol = rec.params.get("protocol")
-    return str(protocol.get("learned_stage", "paper")) if isinstance(protocol, dict) else "paper"
-
-
 def sweep_gamma(rec: JobRecord, pairs: pd.DataFrame) -> float:
     """A sweep's Γ (1/s): the first in its table, else its job parameter (NaN if neither)."""
     gammas = pairs["gamma"].dropna().unique() if len(pairs) else []
@@ -151,7 +110,7 @@ def study_robot_ids(sweeps: Sequence[tuple[JobRecord, pd.DataFrame]]) -> list[st
 
 def store_sweeps(
     store: Store, skip_unreadable: bool = True, progress: Progress = SILENT
-) -> tuple[list[StoredSweep], list[str]]:
+) -> tuple[list[Sweep], list[str]]:
     """Every pair sweep of the store in the store's order, its analysis job run where it has
     none (in this process), its robot set labelled; and notes on the sweeps left out."""
     read, notes = read_sweeps(store, skip_unreadable)
@@ -167,12 +126,12 @@ def store_sweeps(
         study = legacy or over_study_robots(df, study_ids)
         found = analysis_jobs.inference_or_reason(store, rec)
         gamma = sweep_gamma(rec, df)
-        out.append(StoredSweep(rec, df, gamma, stats, error, label, study, found))
+        out.append(Sweep(rec, df, gamma, stats, error, label, study, found))
     return out, notes
 
 
 def pair_keys_by_sweep(
-    store: Store, sweeps: Sequence[StoredSweep]
+    store: Store, sweeps: Sequence[Sweep]
 ) -> dict[str, dict[tuple[str, str], str]]:
     """Per sweep of ours (by key): (teacher, learner) → pair-job key (where the report finds
     the pairs' traces)."""

@@ -18,12 +18,12 @@ from coroboree.report.style import (
     DIAGONAL_COLOR,
     MISSING_COLOR,
     MORPH_COLORS,
-    MORPH_ORDER,
     colormap,
     figure,
     panel_label,
     save,
 )
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 
 
 def morphologies(pairs: pd.DataFrame) -> dict[str, str]:
@@ -49,9 +49,9 @@ def robot_order(pairs: pd.DataFrame, grouped: bool = True) -> list[str]:
         return robots
     morph = morphologies(pairs)
     mean_sync = column(pairs, "d_sync_free").groupby(pairs["learner"].astype(str)).mean()
-    others = sorted({morph.get(r, "?") for r in robots} - set(MORPH_ORDER))
+    others = sorted({morph.get(r, "?") for r in robots} - set(MORPHOLOGY_NAMES))
     order: list[str] = []
-    for m in (*MORPH_ORDER, *others):
+    for m in (*MORPHOLOGY_NAMES, *others):
         group = [r for r in robots if morph.get(r, "?") == m]
         score = {r: mean_sync.get(r, np.nan) for r in group}
         order += sorted(group, key=lambda r: (not np.isfinite(score[r]), score[r], r))

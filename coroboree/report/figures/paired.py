@@ -13,7 +13,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from coroboree.method.statistics.analysis import FOOT_DRAGGER_INPUT
 from coroboree.method.statistics.decomposition import (
     InferenceError,
     kept_sweep,
@@ -23,6 +22,7 @@ from coroboree.method.statistics.decomposition import (
 from coroboree.report.figures.matrix import morphologies
 from coroboree.report.figures.table import Skipped
 from coroboree.report.style import figure, save
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 #: Teacher → learner morphology pairs, in the legend's order, and their colours (quadruped
 #: learners brown, hexapod learners blue; dark when the teacher has the same body).

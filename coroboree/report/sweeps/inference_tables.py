@@ -15,8 +15,8 @@ from typing import Any
 from coroboree.method.statistics.crossed_bootstrap import BOOTSTRAP_STATISTICS
 from coroboree.report.figures import paired as figures_paired
 from coroboree.report.render import Renderer
-from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.template import esc, stats_table_html
+from coroboree.store.sweep import Sweep
 
 #: The crossed random-effects model's rows of the verdict: key, label, kind (its fixed effect
 #: has an interval, its variance shares have none).

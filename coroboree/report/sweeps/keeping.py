@@ -19,10 +19,10 @@ from coroboree.method import keeping as kp
 from coroboree.method.statistics.decomposition import InferenceError
 from coroboree.report.culture.chains import ChainSet
 from coroboree.report.style import figure, panel_label, save
-from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.sweeps.verdict import estimate
 from coroboree.report.template import esc
 from coroboree.robot.control.learned_stage import LEARNED_STAGES
+from coroboree.store.sweep import Sweep
 
 Render = Callable[[str, str, str, Callable[[Path], None]], str]
 

@@ -20,6 +20,7 @@ from scipy.stats import ks_2samp, spearmanr
 
 from coroboree.method.statistics import analysis
 from coroboree.report.style import COLORS, figure, note, save
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 from coroboree.store import schemas
 
 #: The study's published per-pair measures compared as distributions (heights are in the
@@ -131,7 +132,7 @@ def robot_spearman(ours: pd.DataFrame, study: pd.DataFrame) -> dict[str, dict[st
     out: dict[str, dict[str, float | None]] = {}
     for column, _ in ROBOT_PANELS:
         out[column] = {}
-        for morph in ("quad", "hex", "all"):
+        for morph in (*MORPHOLOGY_NAMES, "all"):
             ids = [r for r in common if morph == "all" or r.startswith(morph + "_")]
             x, y = a.loc[ids, column].to_numpy(float), b.loc[ids, column].to_numpy(float)
             ok = np.isfinite(x) & np.isfinite(y)
@@ -149,7 +150,7 @@ def plot_robots(ours: pd.DataFrame, study: pd.DataFrame, path: Path, label: str)
     rho = robot_spearman(ours, study)
     fig, axes = figure(1, len(ROBOT_PANELS), figsize=(16, 3.4))
     for ax, (column, title) in zip(axes, ROBOT_PANELS, strict=True):
-        for morph in ("quad", "hex"):
+        for morph in MORPHOLOGY_NAMES:
             ids = [r for r in common if r.startswith(morph + "_")]
             x, y = b.loc[ids, column], a.loc[ids, column]
             if column == "free_height":

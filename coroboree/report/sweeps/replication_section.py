@@ -9,9 +9,9 @@ import pandas as pd
 
 from coroboree.report.render import Renderer
 from coroboree.report.sweeps import replication
-from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.sweeps.verdict import verdict_sweeps, verdict_table
 from coroboree.report.template import esc
+from coroboree.store.sweep import Sweep
 
 
 def _ks_table(ours: list[Sweep], study_df: pd.DataFrame) -> str:

@@ -13,7 +13,6 @@ from coroboree.report import figures
 from coroboree.report.figures.pairplot import plot_pair
 from coroboree.report.render import Renderer
 from coroboree.report.sweeps.inference_tables import inference_block
-from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.sweeps.traces import (
     TracedPair,
     first_of_each_reason,
@@ -22,6 +21,8 @@ from coroboree.report.sweeps.traces import (
 )
 from coroboree.report.template import esc
 from coroboree.store.store import JobRecord, Store
+from coroboree.store.sweep import Sweep
+from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 
 def _pct(k: int | None, n: int | None) -> str:
@@ -47,7 +48,7 @@ def _summary(sweep: Sweep, kept: pd.DataFrame) -> str:
         ("settings", esc(settings or "–")),
         ("robots in the table", f"{len(robots)}"),
         (
-            "left out (foot-draggers: mean input as teacher ≤ 0.5)",
+            f"left out (foot-draggers: mean input as teacher ≤ {FOOT_DRAGGER_INPUT:g})",
             esc(", ".join(dropped) or "none"),
         ),
         ("pairs shown", f"{len(kept)} of {len(df)} rows"),
@@ -87,7 +88,7 @@ def kept_for_figures(sweep: Sweep) -> pd.DataFrame:
     if kept.empty and len(df):
         kept = df[df["teacher"] != df["learner"]]
         sweep.notes.append(
-            "no robot passes the foot-dragger rule (mean input as teacher > 0.5): "
+            f"no robot passes the foot-dragger rule (mean input as teacher > {FOOT_DRAGGER_INPUT:g}): "
             "the figures show every pair of the table"
         )
     if len(kept) and not figures.column(kept, "d_learn_free").notna().any():

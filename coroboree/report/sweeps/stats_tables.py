@@ -9,8 +9,8 @@ from coroboree.method.statistics import analysis
 from coroboree.report import figures
 from coroboree.report.labels import FOOTNOTES, STAT_LABELS, fmt_stat
 from coroboree.report.render import Renderer
-from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.template import esc, stats_table_html
+from coroboree.store.sweep import Sweep
 from coroboree.study import paper as study_paper
 from coroboree.study.paper import PAPER_GAMMA
 

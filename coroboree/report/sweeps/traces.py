@@ -10,9 +10,9 @@ import numpy as np
 import pandas as pd
 
 from coroboree.method.statistics import analysis
-from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.template import esc
 from coroboree.store.store import JobRecord, Store, StoreError
+from coroboree.store.sweep import Sweep
 
 
 def load_trace(store: Store, rec: JobRecord) -> dict[str, np.ndarray]:

@@ -21,8 +21,8 @@ from coroboree.report.sweeps.inference_tables import (
     fmt_interval,
     inference_problem,
 )
-from coroboree.report.sweeps.sweep import Sweep
 from coroboree.report.template import esc
+from coroboree.store.sweep import Sweep
 from coroboree.study.paper import PAPER_GAMMA, PAPER_PRINTED
 
 

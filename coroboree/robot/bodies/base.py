@@ -57,3 +57,61 @@ class Body(Protocol):
     def warning_counts(self) -> dict[str, int]:
         """The physics engine's warnings since ``reset``, name → count (only those raised)."""
         ...
+
+
+class BodyParams(Protocol):
+    """What the quadruped's and the hexapod's parameters (``QuadrupedParams``,
+    ``HexapodParams``: frozen dataclasses, SI units) have in common: the torso, the feet, the
+    servos, the physics and contact settings and the step sensor; each adds its legs'
+    geometry. ``registry.body_params`` makes one from a morphology's name."""
+
+    @property
+    def torso_size(self) -> tuple[float, float, float]: ...  # m
+
+    @property
+    def torso_mass(self) -> float: ...  # kg
+
+    @property
+    def leg_radius(self) -> float: ...  # m
+
+    @property
+    def foot_radius(self) -> float: ...  # m
+
+    @property
+    def foot_mass(self) -> float: ...  # kg
+
+    @property
+    def kp(self) -> float: ...  # N·m/rad
+
+    @property
+    def damping(self) -> float: ...  # N·m·s/rad
+
+    @property
+    def armature(self) -> float: ...  # kg·m²
+
+    @property
+    def friction(self) -> float: ...
+
+    @property
+    def timestep(self) -> float: ...  # s
+
+    @property
+    def drop_height(self) -> float: ...  # m
+
+    @property
+    def solref(self) -> tuple[float, float]: ...
+
+    @property
+    def solimp(self) -> tuple[float, float, float, float, float]: ...
+
+    @property
+    def sensor(self) -> StepSensor: ...
+
+    @property
+    def collision(self) -> str: ...
+
+    @property
+    def torque_limit(self) -> float: ...  # N·m, 0: none
+
+    @property
+    def initial_height(self) -> float: ...  # m, the torso centre in the initial pose

@@ -41,9 +41,8 @@ from dataclasses import dataclass
 
 from coroboree.robot.bodies.mjcf import (
     document,
-    position_actuators,
+    foot,
     segment_contacts,
-    touch_sensors,
     vec,
 )
 from coroboree.robot.bodies.sensor import StepSensor
@@ -156,11 +155,7 @@ def _leg(name: str, fx: int, side: int, p: HexapodParams) -> str:
         <body name="{name}_tibia" pos="{vec(0, side * p.femur_length, 0)}">
           <joint name="{name}_knee" axis="{tibia_axis}" range="{vec(*p.tibia_range)}"/>
           <geom name="{name}_tibia" type="capsule" size="{r:.6g}"{nc}
-                fromto="{vec(0, 0, 0, 0, 0, -p.tibia_length)}" mass="{p.tibia_mass:.6g}"/>
-          <geom name="{name}_foot" type="sphere" size="{p.foot_radius:.6g}"
-                pos="{vec(0, 0, -p.tibia_length)}" mass="{p.foot_mass:.6g}"/>
-          <site name="{name}_foot" type="sphere" size="{1.5 * p.foot_radius:.6g}"
-                pos="{vec(0, 0, -p.tibia_length)}"/>
+                fromto="{vec(0, 0, 0, 0, 0, -p.tibia_length)}" mass="{p.tibia_mass:.6g}"/>{foot(name, p, -p.tibia_length)}
         </body>
       </body>
     </body>"""
@@ -179,21 +174,8 @@ def build_hexapod(params: HexapodParams = HexapodParams()) -> str:  # noqa: B008
     names = [name for name, _, _ in LEGS]
     return document(
         "hexapod",
-        p.timestep,
-        p.damping,
-        p.armature,
-        p.friction,
-        (0.0, 0.0, p.initial_height),
-        p.torso_size,
-        p.torso_mass,
+        p,
         legs,
-        position_actuators(
-            names,
-            (("leg", p.femur_range), ("knee", p.tibia_range), ("coxa", p.coxa_range)),
-            p.kp,
-            p.torque_limit,
-        ),
-        touch_sensors(names),
-        p.solref,
-        p.solimp,
+        names,
+        (("leg", p.femur_range), ("knee", p.tibia_range), ("coxa", p.coxa_range)),
     )

@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from coroboree.robot.bodies.base import BodyParams
 
 
 def vec(*values: float) -> str:
@@ -47,27 +51,31 @@ def touch_sensors(legs: Sequence[str]) -> str:
     return "".join(f'\n    <touch name="{leg}_foot" site="{leg}_foot"/>' for leg in legs)
 
 
+def foot(name: str, p: BodyParams, z: float) -> str:
+    """A foot at ``z`` (m) below its segment's origin: the sphere and its touch site."""
+    return f"""
+          <geom name="{name}_foot" type="sphere" size="{p.foot_radius:.6g}"
+                pos="{vec(0, 0, z)}" mass="{p.foot_mass:.6g}"/>
+          <site name="{name}_foot" type="sphere" size="{1.5 * p.foot_radius:.6g}"
+                pos="{vec(0, 0, z)}"/>"""
+
+
 def document(
     model: str,
-    timestep: float,
-    damping: float,
-    armature: float,
-    friction: float,
-    torso_pos: tuple[float, float, float],
-    torso_size: tuple[float, float, float],
-    torso_mass: float,
+    p: BodyParams,
     legs: str,
-    actuators: str,
-    sensors: str,
-    solref: tuple[float, ...] = (0.02, 1.0),
-    solimp: tuple[float, ...] = (0.9, 0.95, 0.001, 0.5, 2.0),
+    names: Sequence[str],
+    joints: Sequence[tuple[str, tuple[float, float]]],
 ) -> str:
-    """A complete MJCF model: options, defaults, a lit checker floor, the torso with its legs."""
-    sx, sy, sz = (s / 2 for s in torso_size)
-    fr = f"{friction:.6g} 0.005 0.0001"
+    """A complete MJCF model of body ``p``: options, defaults, a lit checker floor, the torso
+    with its ``legs`` (MJCF bodies named by leg ``names``), one position servo per leg and
+    joint (``joints``: suffix and range, in action order) and a touch sensor per foot."""
+    sx, sy, sz = (s / 2 for s in p.torso_size)
+    fr = f"{p.friction:.6g} 0.005 0.0001"
+    actuators = position_actuators(names, joints, p.kp, p.torque_limit)
     return f"""<mujoco model="{model}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{timestep:.6g}" integrator="implicitfast"/>
+  <option timestep="{p.timestep:.6g}" integrator="implicitfast"/>
   <visual>
     <headlight ambient="0.35 0.35 0.35" diffuse="0.6 0.6 0.6"/>
   </visual>
@@ -79,23 +87,23 @@ def document(
     <material name="limb" rgba="0.75 0.75 0.78 1"/>
   </asset>
   <default>
-    <joint type="hinge" damping="{damping:.6g}" armature="{armature:.6g}"/>
+    <joint type="hinge" damping="{p.damping:.6g}" armature="{p.armature:.6g}"/>
     <geom contype="2" conaffinity="1" condim="3" friction="{fr}" material="limb"
-          solref="{vec(*solref)}" solimp="{vec(*solimp)}"/>
+          solref="{vec(*p.solref)}" solimp="{vec(*p.solimp)}"/>
     <position ctrllimited="true"/>
   </default>
   <worldbody>
     <light name="sun" directional="true" pos="0 0 5" dir="0.2 0.3 -1"/>
     <geom name="floor" type="plane" size="100 100 0.1" contype="1" conaffinity="1"
           friction="{fr}" material="floor"/>
-    <body name="torso" pos="{vec(*torso_pos)}">
+    <body name="torso" pos="{vec(0.0, 0.0, p.initial_height)}">
       <freejoint name="root"/>
-      <geom name="torso" type="box" size="{vec(sx, sy, sz)}" mass="{torso_mass:.6g}" material="torso"/>{legs}
+      <geom name="torso" type="box" size="{vec(sx, sy, sz)}" mass="{p.torso_mass:.6g}" material="torso"/>{legs}
     </body>
   </worldbody>
   <actuator>{actuators}
   </actuator>
-  <sensor>{sensors}
+  <sensor>{touch_sensors(names)}
   </sensor>
 </mujoco>
 """

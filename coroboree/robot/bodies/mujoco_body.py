@@ -55,6 +55,7 @@ import mujoco
 import numpy as np
 
 from coroboree.robot.bodies import kernels
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.bodies.hexapod import LEGS as HEX_LEGS
 from coroboree.robot.bodies.hexapod import HexapodParams, build_hexapod
 from coroboree.robot.bodies.quadruped import LEGS as QUAD_LEGS
@@ -178,7 +179,7 @@ def substeps_per_frame(timestep: float, frame: float = FRAME_SECONDS) -> int:
     return n
 
 
-def _model(morphology: str, params: Any) -> tuple[mujoco.MjModel, list[float]]:
+def _model(morphology: str, params: BodyParams) -> tuple[mujoco.MjModel, list[float]]:
     key = (morphology, physical(params))  # the sensor does not change the model
     if key not in _MODEL_CACHE:
         xml = _KINDS[morphology].build(params)
@@ -206,7 +207,7 @@ class MujocoBody:
             and 1.1–1.2 (hexapod) of it.
     """
 
-    def __init__(self, morphology: str, params: Any = None) -> None:
+    def __init__(self, morphology: str, params: BodyParams | None = None) -> None:
         if morphology not in _KINDS:
             raise ValueError(f"unknown morphology {morphology!r}; expected 'quad' or 'hex'")
         kind = _KINDS[morphology]

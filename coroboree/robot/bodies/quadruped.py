@@ -45,9 +45,8 @@ from dataclasses import dataclass
 
 from coroboree.robot.bodies.mjcf import (
     document,
-    position_actuators,
+    foot,
     segment_contacts,
-    touch_sensors,
     vec,
 )
 from coroboree.robot.bodies.sensor import StepSensor
@@ -170,11 +169,7 @@ def _leg(name: str, fx: int, side: int, p: QuadrupedParams) -> str:
         <body name="{name}_lower" pos="{vec(0, 0, -p.upper_length)}">
           <joint name="{name}_knee" axis="{knee_axis}" range="{vec(*p.knee_range)}"/>
           <geom name="{name}_lower" type="capsule" size="{r:.6g}"{nc}
-                fromto="{vec(0, 0, 0, 0, 0, -p.lower_length)}" mass="{p.lower_mass:.6g}"/>
-          <geom name="{name}_foot" type="sphere" size="{p.foot_radius:.6g}"
-                pos="{vec(0, 0, -p.lower_length)}" mass="{p.foot_mass:.6g}"/>
-          <site name="{name}_foot" type="sphere" size="{1.5 * p.foot_radius:.6g}"
-                pos="{vec(0, 0, -p.lower_length)}"/>
+                fromto="{vec(0, 0, 0, 0, 0, -p.lower_length)}" mass="{p.lower_mass:.6g}"/>{foot(name, p, -p.lower_length)}
         </body>
       </body>
     </body>"""
@@ -193,21 +188,8 @@ def build_quadruped(params: QuadrupedParams = QuadrupedParams()) -> str:  # noqa
     names = [name for name, _, _ in LEGS]
     return document(
         "quadruped",
-        p.timestep,
-        p.damping,
-        p.armature,
-        p.friction,
-        (0.0, 0.0, p.initial_height),
-        p.torso_size,
-        p.torso_mass,
+        p,
         legs,
-        position_actuators(
-            names,
-            (("upper", p.upper_range), ("knee", p.knee_range), ("hip", p.hip_range)),
-            p.kp,
-            p.torque_limit,
-        ),
-        touch_sensors(names),
-        p.solref,
-        p.solimp,
+        names,
+        (("upper", p.upper_range), ("knee", p.knee_range), ("hip", p.hip_range)),
     )

@@ -14,6 +14,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from coroboree.errors import ConfigError
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.bodies.hexapod import HexapodParams
 from coroboree.robot.bodies.mjcf import COLLISION_MODES
 from coroboree.robot.bodies.quadruped import QuadrupedParams
@@ -68,7 +69,7 @@ def _replace(cls: type, defaults: Any, overrides: Mapping[str, Any], prefix: str
     return kwargs
 
 
-def body_params(morphology: str, overrides: Mapping[str, Any] | None = None) -> Any:
+def body_params(morphology: str, overrides: Mapping[str, Any] | None = None) -> BodyParams:
     """The body parameters of ``morphology`` with ``overrides`` applied (validated)."""
     if morphology not in PARAM_TYPES:
         raise ConfigError(f"bodies.{morphology}: unknown morphology; expected quad or hex")
@@ -99,7 +100,7 @@ def body_params(morphology: str, overrides: Mapping[str, Any] | None = None) -> 
 KEY_NEUTRAL: dict[str, Any] = {"collision": "all", "torque_limit": 0.0}
 
 
-def params_dict(params: Any, neutral: bool = False) -> dict[str, Any]:
+def params_dict(params: BodyParams, neutral: bool = False) -> dict[str, Any]:
     """Plain JSON of body parameters (for job keys); the sensor as a nested table. Fields of
     ``KEY_NEUTRAL`` at their neutral value are left out, unless ``neutral`` (every field: what
     a search over the fields reads)."""
@@ -118,12 +119,12 @@ def params_dict(params: Any, neutral: bool = False) -> dict[str, Any]:
     }
 
 
-def body_from_key(morphology: str, body: Mapping[str, Any]) -> Any:
+def body_from_key(morphology: str, body: Mapping[str, Any]) -> BodyParams:
     """The body parameters a job's ``params_dict`` describes (a field left out is neutral)."""
     return body_params(morphology, {**KEY_NEUTRAL, **body})
 
 
-def physical(params: Any) -> Any:
+def physical(params: BodyParams) -> BodyParams:
     """The parameters with the default sensor: what the MuJoCo model is built from."""
     return dataclasses.replace(params, sensor=StepSensor())
 

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from coroboree.errors import CoroError
+from coroboree.robot.bodies.base import BodyParams
 from coroboree.robot.control.params import FRAME_SECONDS
 from coroboree.robot.robot import Robot
 from coroboree.robot.sim.episode import Trajectory
@@ -17,7 +17,7 @@ def render_video(
     robot: Robot,
     traj: Trajectory,
     path: Path,
-    body_params: Any,
+    body_params: BodyParams,
     width: int = 640,
     height: int = 480,
     every: int = 2,
