@@ -1,6 +1,7 @@
-"""Calibrating the bodies to the study's free-run data (coro calibrate); the loop and the
-calibrated config it writes are in ``pipeline.calibration_run``. The declared second stage on
-the study's training split of pairs (coro fit-pairs) is ``pipeline.pair_fit``."""
+"""Calibrating the bodies to the study's free-run data (coro calibrate): ``api.run_calibrate``
+and ``api.calibration_target`` are ``pipeline.calibration.run``'s own (the loop and the
+calibrated config it writes). The declared second stage on the study's training split of
+pairs (coro fit-pairs) is ``pipeline.calibration.pair_fit``."""
 
 from __future__ import annotations
 
@@ -18,31 +19,9 @@ from coroboree.store.store import Store
 __all__ = [
     "CalibrationResult",
     "PairFitResult",
-    "calibration_target",
     "check_calibration",
-    "run_calibrate",
     "run_pair_fit",
 ]
-
-
-def calibration_target(cfg: ExperimentConfig, config_path: Path, write: Path | None) -> Path:
-    """Where ``coro calibrate CONFIG [--write W]`` writes the calibrated bodies: ``write``, else
-    the file CONFIG's ``bodies_from`` names (relative to CONFIG), else ``calibrated.toml`` in
-    the ``bodies/`` folder of CONFIG's configs (beside CONFIG when there is none)."""
-    return calibration_run.calibration_target(cfg, config_path, write)
-
-
-def run_calibrate(
-    cfg: ExperimentConfig,
-    store: Store,
-    morphology: str | None = None,
-    resume: bool = False,
-    write: Path | None = None,
-    progress: Progress = SILENT,
-) -> CalibrationResult:
-    """Fit the bodies and step sensors to the study's free runs (``pipeline.calibration``),
-    then write the calibrated bodies as a config fragment to ``write`` (when given)."""
-    return calibration_run.run_calibrate(cfg, store, morphology, resume, write, progress)
 
 
 def check_calibration(

@@ -43,7 +43,8 @@ class CalibrationResult:
 def calibration_target(cfg: ExperimentConfig, config_path: Path, write: Path | None) -> Path:
     """Where ``coro calibrate CONFIG`` writes the calibrated bodies: ``write`` when given, else
     the file CONFIG's ``bodies_from`` names (relative to CONFIG's file; a built-in config's
-    name finds its file), else ``calibrated.toml`` (see :data:`CALIBRATED_FILE`)."""
+    name finds its file), else ``calibrated.toml`` in the ``bodies/`` folder of CONFIG's
+    configs (beside CONFIG when there is none)."""
     from coroboree.config.loading import BODIES_FOLDER, EXPERIMENTAL_FOLDER, resolve_config
 
     if write is not None:
