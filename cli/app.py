@@ -331,3 +331,49 @@ def command(
         return target.command(name, hidden=hidden)(with_shared_options(fn, runner, store))
 
     return deco
+
+
+# --- output paths, checked before any work -----------------------------------------------------
+
+
+def _existing_ancestor(path: Path) -> Path:
+    """The nearest folder above ``path`` (or ``path`` itself) that exists."""
+    here = path.absolute()
+    while not here.exists() and here != here.parent:
+        here = here.parent
+    return here
+
+
+def check_output_file(option: str, path: Path | None) -> None:
+    """A file a command will write: its folder must exist and be writable, and the path must
+    not be a folder; else one line naming the option and the path (before any work is done)."""
+    from coroboree.errors import CoroError
+
+    if path is None:
+        return
+    path = Path(path)
+    folder = path.absolute().parent
+    if path.is_dir():
+        raise CoroError(f"{option} {path}: is a folder; give a file name")
+    if not folder.is_dir():
+        what = "is a file" if folder.exists() else "does not exist"
+        raise CoroError(f"{option} {path}: the folder {folder} {what}")
+    if not os.access(folder, os.W_OK):
+        raise CoroError(f"{option} {path}: the folder {folder} is not writable")
+
+
+def check_output_folder(option: str, path: Path | None) -> None:
+    """A folder a command will write into (created if needed): it must not be a file, and the
+    nearest folder above it that exists must be a writable folder."""
+    from coroboree.errors import CoroError
+
+    if path is None:
+        return
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise CoroError(f"{option} {path}: is a file, not a folder")
+    base = _existing_ancestor(path)
+    if not base.is_dir():
+        raise CoroError(f"{option} {path}: {base} is a file, not a folder")
+    if not os.access(base, os.W_OK):
+        raise CoroError(f"{option} {path}: {base} is not writable")

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from coroboree.cli.app import ConfigArg, Options, ResumeEvoOpt, command
+from coroboree.cli.app import ConfigArg, Options, ResumeEvoOpt, check_output_file, command
 from coroboree.cli.output import echo
 from coroboree.cli.progress import TqdmProgress
 
@@ -49,6 +49,7 @@ def calibrate(
         return
     cfg, st = opts.config(config, bodies_optional=True)
     target = api.calibration_target(cfg, config, write)
+    check_output_file("--write" if write is not None else "the calibrated bodies", target)
     res = api.run_calibrate(cfg, st, morphology, resume, target, TqdmProgress())
     calibration(res)
 
@@ -116,6 +117,7 @@ def fit_pairs(
     """The declared second stage: fit [pair_fit]'s body parameters on the study's training split of Γ = 10 pairs (learners quad_00, quad_02, …, hex_00, hex_02, …); an interrupted fit resumes."""
     from coroboree import api
 
+    check_output_file("--write", write)
     cfg, st = opts.config(config, bodies_optional=True)
     res, written = api.run_pair_fit(cfg, st, config, write, TqdmProgress())
     c = res.candidates

@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from coroboree.cli.app import ConfigArg, Options, ResumeEvoOpt, command
+from coroboree.cli.app import ConfigArg, Options, ResumeEvoOpt, check_output_folder, command
 from coroboree.cli.output import echo, stage_line
 from coroboree.cli.progress import TqdmProgress
 
@@ -55,6 +55,7 @@ def init(
     from coroboree import api
     from coroboree.study.data import DATA_ENV, legacy_folder
 
+    check_output_folder("FOLDER", folder)
     for path in api.init_configs(folder, force):
         echo(str(path))
     legacy = legacy_folder()

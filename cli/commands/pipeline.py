@@ -6,7 +6,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from coroboree.cli.app import ConfigArg, Options, command
+from coroboree.cli.app import ConfigArg, Options, check_output_folder, command
 from coroboree.cli.output import echo, free_tables, report_failures, store_label
 from coroboree.cli.progress import TqdmProgress
 
@@ -28,6 +28,7 @@ def run(
     """The whole pipeline: evolve, select, filter-evolve, record-free, pairs, analyze, report."""
     from coroboree import api
 
+    check_output_folder("--out", out)
     cfg, st = opts.config(config)
     result = api.run_pipeline(cfg, st, resume, out, TqdmProgress())
     if result.free is not None:
@@ -91,6 +92,7 @@ def report(
     """Write the HTML report (the study's figures and statistics) for every pair sweep in the store."""
     from coroboree import api
 
+    check_output_folder("--out", out)
     st = opts.open_store()
     index = api.build_report(st, out, TqdmProgress(), must_exist=True)
     echo(f"report: {index} (from store {st.root})")

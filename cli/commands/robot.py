@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from coroboree.cli.app import ConfigOpt, ImpulseOpt, Options, command
+from coroboree.cli.app import ConfigOpt, ImpulseOpt, Options, check_output_file, command
 from coroboree.cli.output import echo
 
 from coroboree.study.paper import FOOT_DRAGGER_INPUT, PAPER_GAMMA
@@ -39,6 +39,8 @@ def sim(
     """Run one robot freely on its MuJoCo body and print what it did."""
     from coroboree import api
 
+    check_output_file("--plot", plot)
+    check_output_file("--video", video)
     if video is not None:
         os.environ.setdefault("MUJOCO_GL", "egl")
     cfg, st = opts.config(config)
@@ -87,6 +89,7 @@ def learn(
     from coroboree import api
     from coroboree.errors import CoroError
 
+    check_output_file("--plot", plot)
     cfg, st = opts.config(config)
     if teacher_wav is not None:
         if learner is not None:

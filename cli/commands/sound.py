@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from coroboree.cli.app import ConfigOpt, ImpulseOpt, Options, command
+from coroboree.cli.app import ConfigOpt, ImpulseOpt, Options, check_output_file, command
 from coroboree.cli.output import echo, free_tables, report_failures
 
 
@@ -25,6 +25,7 @@ def listen(
     """A sound's onsets (librosa) as a teacher signal on the 15 ms frames: its period and stability, stored as a sound job."""
     from coroboree import api
 
+    check_output_file("--plot", plot)
     cfg, st = opts.config(config) if config is not None else (None, opts.open_store())
     h = api.listen(cfg, st, wav, impulse)
     heard(h)
@@ -57,6 +58,7 @@ def sonify(
     """Step events as sound: a short hit per step, one pitch per foot; a pair's teacher on the left, its learner on the right."""
     from coroboree import api
 
+    check_output_file("--out", out)
     cfg, st = opts.config(config)
     sonified(api.sonify(cfg, st, ref, out, stage))
 
