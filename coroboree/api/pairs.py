@@ -13,6 +13,7 @@ from coroboree.pipeline.jobs import SILENT, Progress, RunReport
 from coroboree.pipeline.social import run as social
 from coroboree.pipeline.social.freerun import FreeRuns
 from coroboree.pipeline.social.pairs import PairRun
+from coroboree.pipeline.stages import FreeRunPlan
 from coroboree.robot.robot import Robot
 from coroboree.store.store import Store
 
@@ -38,6 +39,11 @@ class FreeRunsResult:
     report: RunReport
     teachers: FreeRuns
 
+    @classmethod
+    def of(cls, free: FreeRunPlan, report: RunReport) -> FreeRunsResult:
+        """The free runs a pipeline run planned (``stages.FreeRunPlan``) and their report."""
+        return cls(free.learners, report, free.teachers)
+
     @property
     def stepping(self) -> list[Robot]:
         return plan.sweep_robots(self.teachers, self.free)
@@ -57,11 +63,8 @@ def record_free(
 ) -> FreeRunsResult:
     """Run (or find) every robot's free run (on the teachers' bodies too, when they differ);
     draggers are flagged."""
-    return _free_result(social.record_free(cfg, store, source, progress))
-
-
-def _free_result(run: social.SocialRun) -> FreeRunsResult:
-    return FreeRunsResult(run.free.learners, run.free_report, run.free.teachers)
+    run = social.record_free(cfg, store, source, progress)
+    return FreeRunsResult.of(run.free, run.free_report)
 
 
 @dataclass(frozen=True)
@@ -125,7 +128,7 @@ def run_pairs(
     sweeps = tuple(
         SweepResult(s.gamma, s.report, s.sweep_key, s.traces, s.learned_stage) for s in run.sweeps
     )
-    return PairsResult(_free_result(run), sweeps)
+    return PairsResult(FreeRunsResult.of(run.free, run.free_report), sweeps)
 
 
 @dataclass(frozen=True)

@@ -103,7 +103,7 @@ def run_pipeline(
     run = config_run.run_config(cfg, store, resume, progress)
     free = None
     if run.free is not None:
-        free = FreeRunsResult(run.free.learners, run.free_report, run.free.teachers)
+        free = FreeRunsResult.of(run.free, run.free_report)
     stats = analyze(store, progress)
     path = build_report(store, report_dir or Path("report") / cfg.name, progress)
     return RunResult(run.graph, free, path, stats)

@@ -98,7 +98,7 @@ def run_sound_pairs(
         )
         for s in run.sweeps
     )
-    free = FreeRunsResult(run.free.free.learners, run.free.free_report, run.free.free.teachers)
+    free = FreeRunsResult.of(run.free.free, run.free.free_report)
     return SoundPairsResult(run.heard, free, run.learners, sweeps)
 
 

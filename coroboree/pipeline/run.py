@@ -6,11 +6,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from coroboree.config import ExperimentConfig
-from coroboree.errors import CoroError
 from coroboree.pipeline import engine, stages
 from coroboree.pipeline.jobs import SILENT, Progress, RunReport
+from coroboree.pipeline.social.run import check_stepping
 from coroboree.store.store import Store
-from coroboree.study.paper import FOOT_DRAGGER_INPUT
 
 
 @dataclass(frozen=True)
@@ -47,9 +46,5 @@ def run_config(
     if robots is None:
         return ConfigRun(graph, None, report)
     free = stages.free_run_plan(cfg, store, robots)
-    if free.complete and len(free.stepping) < 2:
-        raise CoroError(
-            f"fewer than two robots step (mean input > {FOOT_DRAGGER_INPUT}): "
-            f"{len(free.stepping)} of {len(robots)}"
-        )
+    check_stepping(free, len(robots))
     return ConfigRun(graph, free, report)

@@ -106,13 +106,18 @@ def run_pairs(
     check_gammas(gammas)
     robots = robotsets.robot_set(cfg, store, source)
     run = _social(with_config_sweeps(cfg, gammas, source), store, robots, resume, progress)
-    stepping = run.free.stepping
-    if run.free.complete and len(stepping) < 2:
+    check_stepping(run.free, len(robots))
+    return run
+
+
+def check_stepping(free: stages.FreeRunPlan, n_robots: int) -> None:
+    """Once every free run of a robot set is done, at least two of its robots must step (a
+    sweep needs a teacher and a learner); else one error line."""
+    if free.complete and len(free.stepping) < 2:
         raise CoroError(
             f"fewer than two robots step (mean input > {FOOT_DRAGGER_INPUT}): "
-            f"{len(stepping)} of {len(robots)}"
+            f"{len(free.stepping)} of {n_robots}"
         )
-    return run
 
 
 def learn_pair(
