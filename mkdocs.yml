@@ -39,9 +39,11 @@ nav:
       - Command reference: commands.md
   - The method:
       - The method and its choices: method.md
+      - Equations and constants: equations.md
       - Bodies and calibration: calibration.md
       - Faster physics: physics.md
       - Why learners entrain less at 15 ms: timestep.md
+      - What makes a good teacher: teachers.md
       - "Culture: chains and societies": culture.md
       - "Keeping what was learned: learned-stage variants": keeping.md
       - Learning from sound: sound.md

@@ -25,12 +25,24 @@ from typing import Annotated, Any
 import typer
 from coroboree.cli.options import number_parser
 from rich.markup import escape
-from typer.core import TyperGroup
+from typer.core import TyperGroup, TyperOption
 from typer.models import ParameterInfo
 
 # The order of ``coro --help``'s command list; main.py sets it (commands it does not name
 # follow, in the order they were registered).
 LISTING: list[str] = []
+
+
+def _flag_type(self: TyperOption, ctx: Any) -> str | None:
+    """A flag takes no value, so its help shows none (Typer would print ``<bool>``, and a
+    reader would then write ``--delete true``); every other option as Typer shows it."""
+    if self.is_flag and self.metavar is None:
+        return None
+    return _TYPED(self, ctx)
+
+
+_TYPED = TyperOption.display_type_rich
+TyperOption.display_type_rich = _flag_type  # type: ignore[method-assign]
 
 
 # Click's base of every usage error (Typer may vendor Click, so it is found from a class that
@@ -233,7 +245,7 @@ def _guarded(debug: bool, run: Callable[[], Any]) -> Any:
 
     try:
         return run()
-    except (typer.Exit, typer.Abort):
+    except (typer.Exit, typer.Abort, ClickException):  # Typer's own: a usage error exits 2
         raise
     except (CoroError, GenotypeError, StoreError) as exc:
         if debug:
@@ -242,8 +254,11 @@ def _guarded(debug: bool, run: Callable[[], Any]) -> Any:
     except BrokenPipeError:  # the reader went away (| head): stop quietly
         sys.stderr.close()
         raise typer.Exit(0) from None
-    except KeyboardInterrupt:
-        typer.echo("coro: interrupted", err=True)
+    except KeyboardInterrupt as exc:
+        kept = getattr(exc, "summary", "") or (
+            "every job that finished is kept in the store; run the same command again to continue"
+        )
+        typer.echo(f"coro: interrupted: {kept}", err=True)
         raise typer.Exit(130) from None
     except Exception as exc:  # an unexpected failure still gets one line
         if debug:

@@ -78,6 +78,8 @@ def pairs_outcome(result: Any, sweep_lines: bool = True) -> bool:
         bad |= report_failures(rep, "pair")
         variant = getattr(s, "learned_stage", "paper")
         at = f"Γ={s.gamma:g}" + ("" if variants == {"paper"} else f" {variant}")
+        replicate = getattr(s, "replicate", 0)
+        at += f" replicate {replicate}" if replicate else ""
         if sweep_lines:
             state = f"sweep {s.sweep_key[:12]}" if s.sweep_key else "sweep incomplete"
             echo(

@@ -15,6 +15,15 @@ class ConfigError(CoroError):
     """A malformed experiment config: unknown key, wrong type or range."""
 
 
+class Interrupted(KeyboardInterrupt):
+    """A run stopped by Ctrl-C, with what it kept: ``summary`` says, per stage, how many jobs
+    are done (every done job is in the store; the same command continues from there)."""
+
+    def __init__(self, summary: str) -> None:
+        super().__init__(summary)
+        self.summary = summary
+
+
 class CheckpointError(CoroError, ValueError):
     """An evolution or calibration checkpoint that is refused: empty, truncated, not ours, or
     naming anything a checkpoint does not hold (the message names the file and what)."""

@@ -6,7 +6,7 @@ Usage (from the repository root; about a minute on one core):
 
 STORE holds the study's robots (``coro import-legacy``). Each of the study's 36 robots walks its
 free run (the record-free job's parameters and seed) on the 5 ms bodies of
-``configs/study.toml`` and on the 15 ms bodies of ``configs/experimental/study-fast.toml``. Per
+``configs/experimental/study-5ms.toml`` and on the 15 ms bodies of ``configs/experimental/study-fast.toml``. Per
 robot: the mean input, the counted steps per foot per CPG period (the median over feet) and,
 per foot, the highest point its lowest point reached between two consecutive step events (the
 swing height, m; read by replaying the run's joint targets on the same body, which reproduces
@@ -32,7 +32,10 @@ from coroboree.store.store import Store
 from coroboree.study.data import legacy_folder
 from coroboree.study.legacy import load_study_free_runs
 
-CONFIGS = {"5 ms": "configs/study.toml", "15 ms": "configs/experimental/study-fast.toml"}
+CONFIGS = {
+    "5 ms": "configs/experimental/study-5ms.toml",
+    "15 ms": "configs/experimental/study-fast.toml",
+}
 
 
 def swing_heights(robot, body_params, traj) -> list[float]:

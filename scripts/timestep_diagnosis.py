@@ -10,7 +10,7 @@ only MuJoCo's time step changed), the 15 ms bodies at 15 ms and at 5 ms, and the
 stand-in (no physics, no tilt). Per pair the sync stage's stability, success (the analysis
 rule: d(x_S, x_F) > d(x_S, z_T), against the learner's free run in the same condition) and the
 tilt the CPG feeds back; the controller's seeds are the same in every condition. With STORE
-holding both Γ = 10 sweeps (``coro pairs configs/study.toml`` and
+holding both Γ = 10 sweeps (``coro pairs configs/experimental/study-5ms.toml`` and
 ``configs/experimental/study-fast.toml``), the sweeps' per-learner numbers are tabulated too.
 Writes ``diagnosis.json`` and the figures to ``--out``; docs/timestep.md reads them.
 """
@@ -40,7 +40,7 @@ from coroboree.robot.robot import Robot, assemble
 from coroboree.robot.sim.episode import Trajectory, run_episode
 from coroboree.store.store import Store
 
-FIVE, FIFTEEN = "configs/study.toml", "configs/experimental/study-fast.toml"
+FIVE, FIFTEEN = "configs/experimental/study-5ms.toml", "configs/experimental/study-fast.toml"
 #: the teacher signals: the teachers' free runs on these bodies (at their own time step)
 SOURCES = {"5 ms teachers": (FIVE, 0.005), "15 ms teachers": (FIFTEEN, 0.015)}
 #: condition → (the learner's bodies, MuJoCo time step in s or None: the stand-in, teachers)
@@ -74,7 +74,7 @@ def body_of(config: str, timestep: float | None, robot: Robot):
 
 def episode(ctl, body, robot: Robot, seed: int, inputs=None) -> Trajectory:
     """One 60 s stage at the protocol's drive and ramp (free run without ``inputs``)."""
-    proto = plan.protocol_for(load_config("configs/study.toml"), 10.0)
+    proto = plan.protocol_for(load_config("configs/experimental/study-5ms.toml"), 10.0)
     return run_episode(
         ctl,
         body,
@@ -90,7 +90,7 @@ def episode(ctl, body, robot: Robot, seed: int, inputs=None) -> Trajectory:
 
 def free_seed(robot: Robot) -> int:
     """The learner's free-run seed on the 5 ms bodies (used in every condition)."""
-    cfg = load_config("configs/study.toml")
+    cfg = load_config("configs/experimental/study-5ms.toml")
     return plan.free_specs(cfg, [robot])[robot.robot_id].seed("cpg")
 
 
@@ -99,7 +99,7 @@ def learner_rows(
 ) -> list[dict]:
     """The sync stage of ``learner`` under every teacher's signal in one condition."""
     config, timestep, _ = CONDITIONS[condition]
-    cfg = load_config("configs/study.toml")
+    cfg = load_config("configs/experimental/study-5ms.toml")
     proto = plan.protocol_for(cfg, 10.0)
     ctl, body = body_of(config, timestep, learner)
     seed = free_seed(learner)
@@ -156,7 +156,7 @@ def teacher_signals(teachers: list[Robot], source: str) -> dict[str, tuple[np.nd
         ctl, body = body_of(config, timestep, t)
         traj = episode(ctl, body, t, free_seed(t))
         start = metrics.analysis_start(traj.n_frames)
-        convention = load_config("configs/study.toml").protocol.period
+        convention = load_config("configs/experimental/study-5ms.toml").protocol.period
         per = metrics.periodicity(traj.motor.T, start=start, convention=convention).period
         out[t.robot_id] = (traj.impulses(50.0), per)
     return out
@@ -218,7 +218,7 @@ def trace_figure(teachers: list[Robot], signals, learner: Robot, out: Path) -> N
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    cfg = load_config("configs/study.toml")
+    cfg = load_config("configs/experimental/study-5ms.toml")
     conds = ["5 ms body @ 5 ms", "15 ms body @ 15 ms", "stand-in"]
     colors = dict(zip(conds, ("#1f77b4", "#d62728", "#2ca02c"), strict=True))
     fig, axes = plt.subplots(4, len(teachers), figsize=(4.4 * len(teachers), 9), squeeze=False)
@@ -308,7 +308,7 @@ def main() -> None:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     store = Store(args.store)
-    cfg = load_config("configs/study.toml")
+    cfg = load_config("configs/experimental/study-5ms.toml")
     robots = study_robots(store, cfg.robots.legacy_folder(), kept_only=True)
     t0 = time.perf_counter()
     signals = {src: teacher_signals(robots, src) for src in SOURCES}

@@ -11,6 +11,8 @@ from coroboree.cli.options import numbers_parser
 from coroboree.cli.output import free_tables, pairs_outcome, report_failures
 from coroboree.cli.progress import TqdmProgress
 
+from coroboree.errors import CoroError
+
 
 @command("record-free", runner=True)
 def record_free(opts: Options, config: ConfigArg, robots: RobotsOpt = None) -> None:
@@ -57,23 +59,43 @@ def pairs(
             metavar="V,...",
         ),
     ] = None,
+    replicates: Annotated[
+        int | None,
+        typer.Option(
+            "--replicates",
+            help="Run each sweep N times, replicate k > 0 with stage seeds of its own (default: the config's protocol.replicates, 1 unless it sets more).",
+            metavar="N",
+            min=1,
+        ),
+    ] = None,
 ) -> None:
     """Every teacher x learner pair through the learning protocol, one job per pair; done pairs are skipped."""
     from coroboree import api
 
     cfg, st = opts.config(config)
     if learned_stage:
-        cfg = api.with_learned_stages(cfg, learned_stage.split(","))
+        from coroboree.robot.control.learned_stage import LEARNED_STAGES
+
+        names = [n.strip() for n in learned_stage.split(",")]
+        unknown = [n for n in names if n not in LEARNED_STAGES]
+        if unknown:
+            raise CoroError(
+                f"--learned-stage: expected each of {', '.join(LEARNED_STAGES)}, "
+                f"got {', '.join(repr(n) for n in unknown)}"
+            )
+        cfg = api.with_learned_stages(cfg, names)
     gammas: tuple[float, ...] | None = gamma  # type: ignore[assignment]  (parsed: numbers_parser)
     if teachers_wav is not None:
         from coroboree.cli.commands.sound import sound_pairs
 
+        if replicates is not None:
+            raise CoroError("--replicates: sound teachers run one replicate (drop --replicates)")
         res = api.run_sound_pairs(
             cfg, st, teachers_wav, gammas, robots, resume, impulse, TqdmProgress()
         )
         if not sound_pairs(st, res):
             raise typer.Exit(1)
         return
-    result = api.run_pairs(cfg, st, gammas, robots, resume, TqdmProgress())
+    result = api.run_pairs(cfg, st, gammas, robots, resume, TqdmProgress(), replicates)
     if pairs_outcome(result):
         raise typer.Exit(1)

@@ -3,11 +3,19 @@
 from __future__ import annotations
 
 import os
+import sys
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
-from coroboree.cli.app import ConfigOpt, ImpulseOpt, Options, check_output_file, command
+from coroboree.cli.app import (
+    ConfigOpt,
+    ImpulseOpt,
+    Options,
+    UsageError,
+    check_output_file,
+    command,
+)
 from coroboree.cli.output import echo
 
 from coroboree.study.paper import FOOT_DRAGGER_INPUT, PAPER_GAMMA
@@ -45,16 +53,20 @@ def sim(
         os.environ.setdefault("MUJOCO_GL", "egl")
     cfg, st = opts.config(config)
     res = api.simulate(cfg, st, robot, seconds, drive, direction, seed)
-    sim_summary(res, drive)
+    sim_summary(res, drive, cfg.protocol.period)
     if plot is not None:
         from coroboree.report.figures.runplot import plot_run
 
         plot_run(res.robot, res.trajectory, plot)
         echo(f"plot: {plot}")
     if video is not None:
+        from tqdm import tqdm
+
         from coroboree.robot.sim.video import render_video
 
-        frames = render_video(res.robot, res.trajectory, video, res.body)
+        total = (res.trajectory.n_frames + 1) // 2  # render_video's default: every 2nd frame
+        with tqdm(total=total, desc="video", unit="frame", disable=not sys.stderr.isatty()) as bar:
+            frames = render_video(res.robot, res.trajectory, video, res.body, on_frame=bar.update)
         echo(f"video: {video} ({frames} frames)")
 
 
@@ -93,15 +105,15 @@ def learn(
     cfg, st = opts.config(config)
     if teacher_wav is not None:
         if learner is not None:
-            raise CoroError("with --teacher-wav give only the LEARNER")
+            raise UsageError("with --teacher-wav give only the LEARNER")
         out = api.learn_from_sound(cfg, st, teacher_wav, teacher, gamma, impulse)
     elif learner is None:
-        raise CoroError("give TEACHER and LEARNER (or --teacher-wav FILE LEARNER)")
+        raise UsageError("Missing argument 'LEARNER' (or --teacher-wav FILE LEARNER).")
     elif impulse is not None:
         raise CoroError("--impulse is for a sound teacher (--teacher-wav)")
     else:
         out = api.learn_pair(cfg, st, teacher, learner, gamma)
-    learn_row(out.row, gamma)
+    learn_row(out.row, gamma, cfg.protocol.period)
     echo(f"pair job {out.pair_key[:12]} (hear it: coro sonify {out.pair_key[:12]} --out F)")
     if plot is not None:
         from coroboree.report.figures.pairplot import plot_pair
@@ -110,16 +122,24 @@ def learn(
         echo(f"plot: {plot}")
 
 
-def sim_summary(res: Any, drive: float) -> None:
-    """``coro sim``: distance (m), speed (m/s), height, period (s), input and steps of one run."""
+def sim_summary(res: Any, drive: float, convention: str = "ours") -> None:
+    """``coro sim``: distance (m), speed (m/s), height, period (s), input and steps of one run;
+    under a config whose pairs report periods by the authors' convention, that period too."""
+    from coroboree.method.gaits import period_by
+
     s, r = res.summary, res.robot
     echo(f"{s.robot_id} ({r.morphology}), {s.seconds:g} s, drive {drive:g}")
     echo(f"  distance     {s.forward_m:+.3f} m forward, {s.sideways_m:+.3f} m sideways")
     echo(f"  speed        {s.speed_m_s:.3f} m/s")
     echo(f"  mean height  {s.mean_height:.3f} (of standing height)")
     echo(
-        f"  period       {s.period_s:.3f} s (fundamental {s.fundamental_s:.3f} s), stability {s.stability:.3f}"
+        f"  period       {s.period_s:.3f} s, the true lag (fundamental {s.fundamental_s:.3f} s), stability {s.stability:.3f}"
     )
+    if convention == "authors":
+        echo(
+            f"               {period_by(res.trajectory, 'authors'):.3f} s by the authors' convention "
+            "(one frame short; this config's pairs report their periods so)"
+        )
     echo(
         f"  mean input   {s.mean_input:.3f}"
         + (
@@ -178,16 +198,24 @@ def verdict_lines(row: dict[str, Any]) -> list[str]:
     return lines
 
 
-def learn_row(row: dict[str, Any], gamma: float) -> None:
+#: What a pair's periods are, by the config's period convention (``protocol.period``).
+PERIOD_NAMES = {
+    "ours": "s, the true lag",
+    "authors": "s, by the authors' convention (one frame short of the true lag)",
+}
+
+
+def learn_row(row: dict[str, Any], gamma: float, convention: str = "ours") -> None:
     """``coro learn``: a pair's outcome (the protocol's end and the study's two verdicts), its
-    measures (periods in s), weights and thresholds."""
+    measures (periods in s, named by the config's period convention), weights and thresholds."""
     end = PROTOCOL_ENDS.get(row["status"], row["status"])
     echo(f"{row['teacher']} -> {row['learner']}  Γ={gamma:g}  protocol: {end}")
     for line in verdict_lines(row):
         echo(line)
     for k in LEARN_MEASURES:
         v = row.get(k)
-        echo(f"  {k:18s} {'–' if v is None else f'{v:.4f}'}")
+        unit = f"  ({PERIOD_NAMES[convention]})" if k.endswith("_period") and v is not None else ""
+        echo(f"  {k:18s} {'–' if v is None else f'{v:.4f}'}{unit}")
     if row.get("weights") is not None:
         echo("  weights            " + " ".join(f"{w:.3f}" for w in row["weights"]))
         echo("  thresholds         " + " ".join(str(t) for t in row["thresholds"]))

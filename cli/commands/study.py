@@ -74,7 +74,7 @@ def analyze(
         ),
     ] = "all",
 ) -> None:
-    """METHOD §7's statistics for every pair sweep in the store, then the finding decomposed and its 95 % intervals with robots as the unit of replication."""
+    """The study's statistics for every pair sweep in the store (success rates, median stabilities, their Mann–Whitney test), then the finding decomposed and its 95 % intervals with robots as the unit of replication."""
     import json
 
     from coroboree import api
@@ -108,6 +108,7 @@ def stats_table(results: list[Any]) -> None:
     """``coro analyze``: every sweep's statistics beside what the paper prints, then its
     inference (the finding decomposed, the intervals, the mixed model)."""
     from coroboree.method.statistics.inference import summary_lines
+    from coroboree.method.statistics.replicates import replicate_lines
     from coroboree.report.labels import STAT_LABELS, fmt_stat
     from coroboree.study.paper import DENOMINATOR_NOTE, PAPER_PRINTED, WITHIN_LABEL_NOTE
 
@@ -118,6 +119,8 @@ def stats_table(results: list[Any]) -> None:
         made = f", config {r.config}" if r.config else ""
         if r.learned_stage != "paper":
             made += f", learned stage {r.learned_stage}"
+        if r.replicate:
+            made += f", replicate {r.replicate}"
         echo(f"\n{r.kind}  Γ = {s['gamma']:g} s⁻¹  (job {r.key[:12]}{made}; robots: {r.robots})")
         paper_col = "paper prints" if r.study_robots else "(paper: other robots)"
         echo(f"  {'measure':58s} {'value':>18s}   {paper_col}")
@@ -131,5 +134,9 @@ def stats_table(results: list[Any]) -> None:
         if r.inference is not None:
             echo("")
             for line in summary_lines(r.inference):
+                echo("  " + line)
+        if r.replicates is not None:
+            echo("")
+            for line in replicate_lines(r.replicates):
                 echo("  " + line)
     echo(f"\n * {DENOMINATOR_NOTE}\n ** {WITHIN_LABEL_NOTE}")

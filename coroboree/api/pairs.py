@@ -78,11 +78,13 @@ class SweepResult:
     sweep_key: str | None
     traces: RunReport | None = None
     learned_stage: str = "paper"
+    replicate: int = 0
 
     def to_dict(self) -> dict[str, Any]:
         return {
             "gamma": self.gamma,
             "learned_stage": self.learned_stage,
+            "replicate": self.replicate,
             "sweep_key": self.sweep_key,
             "report": _report_dict(self.report),
             "traces": None if self.traces is None else _report_dict(self.traces),
@@ -122,11 +124,14 @@ def run_pairs(
     source: str | None = None,
     resume: bool = False,
     progress: Progress = SILENT,
+    replicates: int | None = None,
 ) -> PairsResult:
-    """The all-pairs sweep for each Γ; skips done pairs, retries failed ones only with ``resume``."""
-    run = social.run_pairs(cfg, store, gammas, source, resume, progress)
+    """The all-pairs sweep for each Γ (``replicates`` times: default the config's); skips done
+    pairs, retries failed ones only with ``resume``."""
+    run = social.run_pairs(cfg, store, gammas, source, resume, progress, replicates)
     sweeps = tuple(
-        SweepResult(s.gamma, s.report, s.sweep_key, s.traces, s.learned_stage) for s in run.sweeps
+        SweepResult(s.gamma, s.report, s.sweep_key, s.traces, s.learned_stage, s.replicate)
+        for s in run.sweeps
     )
     return PairsResult(FreeRunsResult.of(run.free, run.free_report), sweeps)
 

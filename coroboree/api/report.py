@@ -8,6 +8,7 @@ from pathlib import Path
 from coroboree.api.store import existing_store
 from coroboree.pipeline.jobs import SILENT, Progress
 from coroboree.pipeline.social.sweeps import pair_keys_by_sweep, store_sweeps
+from coroboree.pipeline.social.teaching import teacher_signals
 from coroboree.pipeline.sound.jobs import stored_sound_sweeps
 from coroboree.report.build import ReportInputs, render_report
 from coroboree.store.store import Store
@@ -32,9 +33,15 @@ def report_inputs(store: Store, progress: Progress = SILENT) -> ReportInputs:
     found, notes = store_sweeps(store, skip_unreadable=True, progress=progress)
     keys = pair_keys_by_sweep(store, found)
     sweeps = [_report_sweep(sw, keys.get(sw.rec.key, {})) for sw in found]
+    progress.note("report: gathering the teachers' free-run signals")
+    signals = {
+        sw.rec.key: teacher_signals(store, sw)
+        for sw in sweeps
+        if not sw.legacy and sw.replicate == 0 and sw.study_robots
+    }
     progress.note("report: gathering the store's sound sweeps")
     sounds, sound_notes = stored_sound_sweeps(store)
-    return ReportInputs(sweeps, notes, sounds, sound_notes)
+    return ReportInputs(sweeps, notes, sounds, sound_notes, signals)
 
 
 def build_report(

@@ -38,11 +38,21 @@ class SweepStats:
     study_robots: bool = False
     inference: dict[str, Any] | None = None
     learned_stage: str = "paper"
+    replicate: int = 0
+    replicates: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """What ``coro analyze --json`` prints per sweep: its statistics, its learned-stage
-        variant, then its inference under ``inference``."""
-        return {**self.stats, "learned_stage": self.learned_stage, "inference": self.inference}
+        variant and replicate, its inference under ``inference`` and, for replicate 0 of a
+        replicated sweep, its replicates' seed spread and test–retest table under
+        ``replicates``."""
+        return {
+            **self.stats,
+            "learned_stage": self.learned_stage,
+            "replicate": self.replicate,
+            "inference": self.inference,
+            "replicates": self.replicates,
+        }
 
 
 def analyze(
@@ -61,11 +71,15 @@ def analyze(
     if (draws, seed) != (DEFAULT_DRAWS, 0):
         analysis_jobs.run_analyses(store, [sw.rec for sw in found], progress, draws, seed)
     results = []
+    inferences = {
+        sw.rec.key: analysis_jobs.inference_or_reason(store, sw.rec, draws, seed) for sw in found
+    }
+    replicated = sweeps.replicate_summaries(found, lambda sw: inferences[sw.rec.key])
     for sw in found:
         if sw.stats is None:
             why = sw.stats_error or "its analysis job is not readable"
             raise CoroError(f"the analysis of {sw.rec.kind} {sw.rec.key[:12]} failed: {why}")
-        found_inference = analysis_jobs.inference_or_reason(store, sw.rec, draws, seed)
+        found_inference = inferences[sw.rec.key]
         results.append(
             SweepStats(
                 sw.rec.kind,
@@ -76,10 +90,13 @@ def analyze(
                 sw.study_robots,
                 found_inference,
                 sw.learned_stage,
+                sw.replicate,
+                replicated.get(sw.rec.key),
             )
         )
     return sorted(
-        results, key=lambda r: (r.kind, r.config, r.learned_stage, r.stats["gamma"], r.key)
+        results,
+        key=lambda r: (r.kind, r.config, r.learned_stage, r.stats["gamma"], r.replicate, r.key),
     )
 
 

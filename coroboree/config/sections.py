@@ -138,9 +138,15 @@ class RobotsConfig:
         check_setting(not twice, f"{key}.ids", f"names {', '.join(twice)} twice")
 
 
+#: The most replicates of a sweep a config may ask for.
+MAX_REPLICATES = 20
+
+
 @dataclass(frozen=True)
 class ProtocolConfig:
-    """The learning protocol (METHOD §6); seconds per stage, Γ values in 1/s."""
+    """The learning protocol (METHOD §6); seconds per stage, Γ values in 1/s; replicates: how
+    many times each sweep runs, replicate k > 0 with stage seeds of its own (0 keeps the
+    config's seeds)."""
 
     seconds: float = 60.0
     gammas: tuple[float, ...] = (PAPER_GAMMA,)
@@ -151,9 +157,16 @@ class ProtocolConfig:
     period: str = "ours"
     teacher_signal: str = "as-recorded"
     learned_stages: tuple[str, ...] = ("paper",)
+    replicates: int = 1
 
     def validate(self, key: str) -> None:
         from coroboree.robot.control.learned_stage import LEARNED_STAGES
+
+        check_setting(
+            type(self.replicates) is int and 1 <= self.replicates <= MAX_REPLICATES,
+            f"{key}.replicates",
+            f"must be a whole number from 1 to {MAX_REPLICATES}, got {self.replicates!r}",
+        )
 
         check_setting(
             self.seconds >= 10.0,

@@ -64,3 +64,13 @@ def summarise(robot: Robot, traj: Trajectory, filter_decay: float) -> FreeRunSum
         steps_per_foot=tuple(int(s) for s in steps),
         steps_per_period=tuple(float(s / cycles) if cycles else 0.0 for s in late),
     )
+
+
+def period_by(traj: Trajectory, convention: str) -> float:
+    """A run's period (s) under a period convention (``metrics.PERIOD_CONVENTIONS``: "ours",
+    the true lag, as :func:`summarise` reports it; "authors", the authors' routine, as a
+    config with ``protocol.period = "authors"`` reports the periods of its pairs)."""
+    start = metrics.analysis_start(traj.n_frames)
+    return (
+        metrics.periodicity(traj.motor.T, start=start, convention=convention).period * FRAME_SECONDS
+    )

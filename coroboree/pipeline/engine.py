@@ -31,14 +31,14 @@ from __future__ import annotations
 
 import queue
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from contextlib import nullcontext
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from coroboree.config import ExperimentConfig
-from coroboree.errors import CoroError
+from coroboree.errors import CoroError, Interrupted
 from coroboree.pipeline.backends.pool import Pool, open_pool
 from coroboree.pipeline.job_kinds import (
     HERE_KINDS,
@@ -351,6 +351,8 @@ def run_graph(
         except BaseException as exc:
             ctx.stop.set()
             run.end_bars()
+            if isinstance(exc, KeyboardInterrupt) and not isinstance(exc, Interrupted):
+                raise Interrupted(kept_summary(store, run.stages)) from None
             if isinstance(exc, Exception) and worker_lost(exc):
                 kept = sum(1 for s, _ in run.settled.values() if s == "done")
                 raise CoroError(
@@ -361,3 +363,18 @@ def run_graph(
     done = frozenset(k for k, (s, _) in run.settled.items() if s == "done")
     keys = {st.name: tuple(s.key for s in st.specs) for st in run.stages}
     return GraphRun(run.reports(), done, keys)
+
+
+def kept_summary(store: Store, stages: Sequence[Stage]) -> str:
+    """What an interrupted run kept, in words: per stage with jobs, how many are done in the
+    store (all of them kept; the same command goes on from there)."""
+    parts = []
+    for st in stages:
+        if st.specs and not st.branch:
+            done = sum(1 for s in st.specs if store.record(s.kind, s.key) is not None)
+            parts.append(f"{st.name}: {done} of {len(st.specs)} done")
+    kept = "; ".join(parts) if parts else "no job had finished"
+    return (
+        f"{kept}. Every done job is kept in the store {store.root}; run the same command "
+        "again to continue"
+    )

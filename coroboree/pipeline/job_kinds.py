@@ -12,6 +12,7 @@ from typing import Any
 from coroboree.config import ExperimentConfig
 from coroboree.pipeline.backends.pool import Pool
 from coroboree.pipeline.jobs import Job, Progress
+from coroboree.robot.morphology import MORPHOLOGY_NAMES
 from coroboree.store import schemas
 from coroboree.store.store import JobSpec, Store
 
@@ -119,9 +120,22 @@ def job_for(spec: JobSpec, ctx: Context) -> Job:
         return Job(spec, pairs.compute_pair, f"{p['teacher_id']}->{p['learner_id']}")
     if kind == schemas.PAIR_SWEEP.name:
         info = {"config": ctx.cfg.name, "robots": ctx.cfg.robots.source}
+        info["bodies"] = bodies_info(ctx.cfg)
         return Job(spec, pairs.compute_sweep, f"sweep Γ={p['gamma']:g}", info)
     if kind == schemas.PAIR_TRACE_KIND.name:
         return Job(spec, pairs.compute_trace, f"trace {p['pair'][:12]}")
     if kind == schemas.ANALYSIS.name:
         return Job(spec, analysis.compute_analysis, f"analysis {spec.inputs['sweep'][:12]}")
     raise ValueError(f"the engine does not run {kind} jobs")
+
+
+def bodies_info(cfg: ExperimentConfig) -> dict[str, Any]:
+    """What a sweep's done-record says of its bodies (the report names them): the file they
+    came from ("default": the built-in bodies) and each morphology's physics step (s)."""
+    out: dict[str, Any] = {
+        "from": cfg.bodies_from or ("the config's [bodies]" if cfg.bodies else "default"),
+        "timestep": {m: float(cfg.body(m).timestep) for m in MORPHOLOGY_NAMES},
+    }
+    if cfg.teacher_bodies_from:
+        out["teachers_from"] = cfg.teacher_bodies_from
+    return out

@@ -10,7 +10,7 @@ it be known.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -131,21 +131,36 @@ def study_index(robot: Robot) -> int | None:
     return int(number) + (18 if morph == "hex" else 0)
 
 
+#: Replicate k > 0 of a sweep of the study's robots adds k times this to the authors' stage seeds.
+REPLICATE_SEED_OFFSET = 100_000
+
+
 def stage_seed(
-    cfg: ExperimentConfig, teacher: Robot, learner: Robot, keys: tuple[str, str]
+    cfg: ExperimentConfig,
+    teacher: Robot,
+    learner: Robot,
+    keys: tuple[str, str],
+    replicate: int = 0,
 ) -> int | None:
     """The seed of a pair's sync, weight-learning and self-sync stages (None: the learner's own).
 
     With ``stage_seeds = "pair"``: the authors' 333 + 36·teacher + 2·learner for two of the
     study's robots (their indices in its list); for other robots a seed derived from the
-    two free-run keys.
+    two free-run keys. Replicate k > 0 (``[protocol] replicates``) has stage seeds of its own:
+    the authors' plus k·:data:`REPLICATE_SEED_OFFSET`, else derived from k and the two keys
+    (also under ``stage_seeds = "learner"``, whose replicate 0 restarts from the learner's seed).
     """
-    if cfg.protocol.stage_seeds != "pair":
-        return None
     ti, li = study_index(teacher), study_index(learner)
+    if cfg.protocol.stage_seeds != "pair":
+        return derive_seed(replicate, "stages", *keys) if replicate else None
     if ti is not None and li is not None:
-        return 333 + 36 * ti + 2 * li
-    return derive_seed(0, "stages", *keys)
+        return 333 + 36 * ti + 2 * li + REPLICATE_SEED_OFFSET * replicate
+    return derive_seed(replicate, "stages", *keys)
+
+
+def replicates(cfg: ExperimentConfig) -> range:
+    """The replicate indices of every sweep of a config (0 alone unless it asks for more)."""
+    return range(cfg.protocol.replicates)
 
 
 def teacher_thinning(
@@ -196,11 +211,13 @@ def pair_job(
     keys: tuple[str, str],
     protocol: ProtocolParams,
     thinning: dict[str, float] | None = None,
+    replicate: int = 0,
 ) -> PairJobSpec:
     """The pair job of one teacher and learner (``coro pairs`` and ``coro learn`` alike).
 
     keys: the teacher's and the learner's record-free keys; thinning: the probability
-    per teacher morphology (``teacher_thinning``; None: the signal as recorded).
+    per teacher morphology (``teacher_thinning``; None: the signal as recorded); replicate:
+    the sweep's replicate (its stage seeds, :func:`stage_seed`).
     """
     signal = (
         {"rule": "as-recorded"}
@@ -214,7 +231,7 @@ def pair_job(
         keys[1],
         protocol,
         cfg.protocol.d_window,
-        stage_seed=stage_seed(cfg, teacher, learner, keys),
+        stage_seed=stage_seed(cfg, teacher, learner, keys, replicate),
         teacher_signal=signal,
     )
     return PairJobSpec(spec, f"{teacher.robot_id}->{learner.robot_id}")
@@ -227,12 +244,14 @@ def pair_specs(
     learners: FreeRuns | None = None,
     thinning: dict[str, float] | None = None,
     learned_stage: str | None = None,
+    replicate: int = 0,
 ) -> list[PairJobSpec]:
     """Every teacher × learner pair of the robots that step (teacher ≠ learner), in order.
 
     learners: the learners' free runs when they differ from the teachers'; thinning: the
     probability per teacher morphology (``teacher_thinning``); learned_stage: the
-    variant of the self-sync stage (default: the config's first).
+    variant of the self-sync stage (default: the config's first); replicate: the sweep's
+    replicate (its pairs' stage seeds).
     """
     learners = learners or teachers
     protocol = protocol_for(cfg, gamma, learned_stage)
@@ -245,6 +264,7 @@ def pair_specs(
             (teachers.keys[t.robot_id], learners.keys[learner.robot_id]),
             protocol,
             thinning,
+            replicate,
         )
         for t in robots
         for learner in robots
@@ -252,13 +272,18 @@ def pair_specs(
     ]
 
 
-def sweep_for(cfg: ExperimentConfig, gamma: float, pairs: list[PairJobSpec]) -> JobSpec:
-    """The sweep job of one Γ's pair jobs."""
-    settings = {
+def sweep_for(
+    cfg: ExperimentConfig, gamma: float, pairs: list[PairJobSpec], replicate: int = 0
+) -> JobSpec:
+    """The sweep job of one Γ's pair jobs (of replicate ``replicate``: its key names it when
+    it is not 0, so replicate 0's key is the key of an unreplicated sweep)."""
+    settings: dict[str, Any] = {
         "protocol": pairs[0].spec.params["protocol"],
         "d_window": cfg.protocol.d_window,
         "teacher_signal": cfg.protocol.teacher_signal,
     }
+    if replicate:
+        settings["replicate"] = replicate
     return sweep_spec(gamma, [p.spec.key for p in pairs], settings)
 
 
@@ -283,9 +308,12 @@ class Stage:
 CALIBRATION = "calibration"
 
 
-def sweep_label(cfg: ExperimentConfig, gamma: float, learned_stage: str) -> str:
+def sweep_label(cfg: ExperimentConfig, gamma: float, learned_stage: str, replicate: int = 0) -> str:
     """'Γ=10', or 'Γ=10 floor' when the config compares learned-stage variants or runs one
-    that is not the paper's."""
-    if cfg.protocol.learned_stages == ("paper",):
-        return f"Γ={gamma:g}"
-    return f"Γ={gamma:g} {learned_stage}"
+    that is not the paper's; ' r1', ' r2', … for the replicates after the first."""
+    at = (
+        f"Γ={gamma:g}"
+        if cfg.protocol.learned_stages == ("paper",)
+        else f"Γ={gamma:g} {learned_stage}"
+    )
+    return f"{at} r{replicate}" if replicate else at

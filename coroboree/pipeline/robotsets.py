@@ -68,6 +68,9 @@ def _robot_hint(ref: str, robots: dict[str, Robot], legacy: Path | None) -> str:
     """What to say after "unknown robot": the closest known ids, or where robots come from."""
     if robots:
         padded = re.sub(r"_(\d)$", r"_0\1", ref)  # quad_1 → quad_01
+        span = _number_range(ref, robots)
+        if span:
+            return span
         close = [padded] if padded in robots else []
         close = close or difflib.get_close_matches(ref, list(robots), n=3, cutoff=0.6)
         if close:
@@ -77,6 +80,23 @@ def _robot_hint(ref: str, robots: dict[str, Robot], legacy: Path | None) -> str:
     if legacy is not None and not legacy.is_dir():
         return f": the store has no robots, and {missing_data_hint(legacy)}"
     return " (the store has no robots: run 'coro import-legacy PATH' or 'coro run CONFIG')"
+
+
+def _number_range(ref: str, robots: dict[str, Robot]) -> str:
+    """For ``morph_NN`` with a number no robot of that morphology has: the numbers they have
+    (" (the store's quad robots are quad_00 … quad_17)"); else ''."""
+    m = re.fullmatch(r"([a-z]+)_(\d+)", ref)
+    if m is None:
+        return ""
+    numbered = sorted(
+        (int(n), rid)
+        for rid in robots
+        if (found := re.fullmatch(rf"{m.group(1)}_(\d+)", rid)) and (n := found.group(1))
+    )
+    if not numbered or numbered[0][0] <= int(m.group(2)) <= numbered[-1][0]:
+        return ""
+    first, last = numbered[0][1], numbered[-1][1]
+    return f" (the store's {m.group(1)} robots are {first} … {last})"
 
 
 def _legacy_or_fail(legacy: Path) -> Path:

@@ -20,6 +20,7 @@ from coroboree.pipeline.plan import (
     evolved_robots,
     free_specs,
     pair_specs,
+    replicates,
     split_bodies,
     sweep_for,
     sweep_label,
@@ -154,17 +155,22 @@ def evolution_stages(cfg: ExperimentConfig, store: Store) -> list[Stage]:
 
 
 def sweep_stages(
-    cfg: ExperimentConfig, store: Store, free: FreeRunPlan, gamma: float, variant: str
+    cfg: ExperimentConfig,
+    store: Store,
+    free: FreeRunPlan,
+    gamma: float,
+    variant: str,
+    replicate: int = 0,
 ) -> list[Stage]:
-    """One Γ and learned-stage variant: its pairs, the sweep gathering them, the traces of
-    its telling pairs and its analysis (the last two known once the sweep is done)."""
+    """One Γ, learned-stage variant and replicate: its pairs, the sweep gathering them, the
+    traces of its telling pairs and its analysis (the last two known once the sweep is done)."""
     thinning = teacher_thinning(cfg, store, free.teachers)
-    pairs = pair_specs(cfg, free.teachers, gamma, free.learners, thinning, variant)
-    at = sweep_label(cfg, gamma, variant)
+    pairs = pair_specs(cfg, free.teachers, gamma, free.learners, thinning, variant, replicate)
+    at = sweep_label(cfg, gamma, variant, replicate)
     out = [Stage(f"pairs {at}", tuple(p.spec for p in pairs), after=("record-free",))]
     if not pairs:
         return out
-    sweep = sweep_for(cfg, gamma, pairs)
+    sweep = sweep_for(cfg, gamma, pairs, replicate)
     out.append(Stage(f"pair-sweep {at}", (sweep,), after=(f"pairs {at}",)))
     rec = store.record(sweep.kind, sweep.key)
     note = "" if rec is not None else "known once the sweep is done"
@@ -206,7 +212,7 @@ def social_stages(
     cfg: ExperimentConfig, store: Store, robots: list[Robot], source: tuple[str, ...] = ()
 ) -> list[Stage]:
     """The free runs of ``robots`` (planned from the stages ``source``), then per Γ and
-    learned-stage variant of the config its pairs, sweep, traces and analysis (``coro pairs``,
+    learned-stage variant (and replicate) of the config its pairs, sweep, traces and analysis (``coro pairs``,
     and ``coro run`` once the robots are known)."""
     free = free_run_plan(cfg, store, robots)
     out = [Stage("record-free", free.specs, after=source)]
@@ -215,5 +221,6 @@ def social_stages(
         return [*out, Stage("pairs", (), note, after=("record-free",))]
     for gamma in cfg.protocol.gammas:
         for variant in cfg.protocol.learned_stages:
-            out += sweep_stages(cfg, store, free, gamma, variant)
+            for k in replicates(cfg):
+                out += sweep_stages(cfg, store, free, gamma, variant, k)
     return out

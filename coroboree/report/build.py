@@ -27,9 +27,11 @@ from coroboree.report.culture.section import culture_section
 from coroboree.report.render import QUIET, Notes, Renderer
 from coroboree.report.sound.section import sound_section
 from coroboree.report.sweeps.keeping import keeping_section
+from coroboree.report.sweeps.replicates import replicates_section, summaries
 from coroboree.report.sweeps.replication_section import replication_section
 from coroboree.report.sweeps.section import sweep_section
 from coroboree.report.sweeps.stats_tables import gamma_section, statistics_section
+from coroboree.report.sweeps.teaching import teaching_section
 from coroboree.report.sweeps.verdict import headline
 from coroboree.report.template import esc, page
 from coroboree.store import schemas
@@ -46,12 +48,15 @@ SWEEP_KINDS = tuple(k.name for k in schemas.SWEEP_KINDS)
 class ReportInputs:
     """What the report draws besides what it reads from the store: every pair sweep (any
     order; the report orders them), notes on the sweeps left out, and the sound sweeps
-    (``pipeline.sound.StoredSoundSweep``) with their notes."""
+    (``pipeline.sound.StoredSoundSweep``) with their notes; per sweep of ours over the
+    study's robots (by key) the step-event properties of its teachers' free runs
+    (``pipeline.social.teaching.teacher_signals``)."""
 
     sweeps: list[Sweep]
     notes: list[str] = field(default_factory=list)
     sound_sweeps: Sequence[Any] = ()
     sound_notes: list[str] = field(default_factory=list)
+    teacher_signals: dict[str, Any] = field(default_factory=dict)
 
 
 def report_order(sweeps: list[Sweep]) -> list[Sweep]:
@@ -67,7 +72,10 @@ def render_report(
     ``progress`` hears a line per part of the report (each sweep) and per figure drawn."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    sweeps, load_notes = report_order(inputs.sweeps), list(inputs.notes)
+    every, load_notes = report_order(inputs.sweeps), list(inputs.notes)
+    # a sweep run in replicates: its first everywhere, all of them in the replicates section
+    sweeps = [s for s in every if s.replicate == 0]
+    replicated = summaries(every)
     traces = {
         str(rec.ingredients.get("inputs", {}).get("pair", "")): rec
         for rec in store.iter_records(schemas.PAIR_TRACE_KIND.name)
@@ -79,7 +87,15 @@ def render_report(
     if any(s.study_robots and not s.legacy and s.learned_stage == "paper" for s in sweeps):
         toc.append(("replication", "Replication: our sweeps over the study's robots"))
         render.section("replication: our sweeps against the study's")
-        body.append(replication_section(sweeps, render))
+        body.append(replication_section(sweeps, render, replicated))
+    if replicated:
+        toc.append(("replicates", "Replicates: the seeds' share of the variation"))
+        body.append(replicates_section(every))
+    render.section("what makes a good teacher")
+    teachers_html = teaching_section(sweeps, inputs.teacher_signals, render)
+    if teachers_html:
+        toc.append(("teachers", "What makes a good teacher"))
+        body.append(teachers_html)
     toc.append(("gamma", "Fig. 6B: dependence on Γ"))
     render.section("dependence on Γ")
     body.append(gamma_section(sweeps, render))

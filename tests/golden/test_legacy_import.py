@@ -43,8 +43,11 @@ def test_analyze_reproduces_the_study_numbers(imported):
         "within_learner_std_learned",
         "within_teacher_std_learned",
         "learned_stage",
+        "replicate",
+        "replicates",
     ]
     assert s["learned_stage"] == "paper"
+    assert (s["replicate"], s["replicates"]) == (0, None)  # the study's sweep is run once
     assert (s["gamma"], s["n_robots"], s["n_pairs"], s["feedback_ran"]) == (10.0, 31, 930, 658)
     assert (s["sync_success_count"], s["learn_success_count"]) == (432, 156)
     assert s["sync_success"] == pytest.approx(432 / 930)

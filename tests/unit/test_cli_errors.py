@@ -93,7 +93,8 @@ def test_unknown_learned_stage_option(tmp_path, store, robots):
         "--learned-stage",
         "paper,forever",
     )
-    assert_one_line_error(r, "protocol.learned_stages: expected each of")
+    assert_one_line_error(r, "--learned-stage: expected each of")
+    assert "'forever'" in r.stderr
     assert snapshot(store) == before
 
 

@@ -251,3 +251,5 @@ def test_the_study_robots_are_found_from_another_folder_after_init(tmp_path, mon
     assert r.output.startswith("quad_01 (quad), 1.0")
     r = invoke("sim", "quad_1", *args, "--store", "st")
     assert r.output.strip().endswith("(did you mean 'quad_01'?)")
+    r = invoke("sim", "quad_99", *args, "--store", "st")  # a number no robot has: the range
+    assert r.output.strip().endswith("(the store's quad robots are quad_00 … quad_17)")

@@ -88,7 +88,7 @@ def test_draws_and_seed_are_part_of_the_key(analysed):
     assert (boot["draws"], boot["seed"]) == (50, 1)
     assert result.inference == _without_times(inf.inference_summary(pairs, seed=1, draws=50))
     assert result.to_dict()["inference"] == result.inference
-    assert list(result.to_dict())[:-2] == list(schemas.STAT_KEYS)
+    assert list(result.to_dict())[: len(schemas.STAT_KEYS)] == list(schemas.STAT_KEYS)
     assert result.to_dict()["learned_stage"] == "paper"
     # the default analysis is still there, and read as before
     (default,) = api.analyze(store)

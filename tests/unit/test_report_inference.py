@@ -189,7 +189,7 @@ def test_the_headline_says_what_each_sweep_supports(report):
 def test_fig6b_gets_the_sweeps_bands(report):
     html = report["html"]
     assert (report["index"].parent / "gamma-fig6b.png").is_file()
-    assert "shaded: each sweep" in html
+    assert "shaded between neighbouring Γ" in html and "a whisker on a Γ" in html
     fig, ax = figure(1, 1)
     bands = [{"learn_success": (0.1, 0.3)}, None, {"learn_success": (0.2, 0.4)}]
     assert figures_gamma._band(ax, [5.0, 10.0, 15.0], bands, "learn_success", "g", 100)

@@ -281,14 +281,18 @@ def test_errors_are_one_line_and_store_nothing(tmp_path, store_dir, robots):
         (("pairs", str(cfg), "--teachers-wav", str(empty)), "no .wav files"),
         (("pairs", str(cfg), "--teachers-wav", str(tmp_path / "nope")), "is not a folder"),
         (("sonify", "nobody", "--out", str(tmp_path / "x.wav")), "unknown robot 'nobody'"),
+        (("sonify", "abcdef", "--out", str(tmp_path / "x.wav")), "no pair job with a key starting"),
         (("sonify", str(robots[0]), "--out", str(tmp_path / "x.wav"), "--stage", "x"), "--stage"),
         (("sonify", str(robots[0]), "--out", str(tmp_path / "x.wav"), "--stage", "sync"), "alone"),
         (("learn", "--teacher-wav", str(bad), str(robots[0])), "cannot read"),
-        (("learn", "--teacher-wav", str(silent), "a", "b"), "give only the LEARNER"),
-        (("learn", "quad_01"), "give TEACHER and LEARNER"),
     ]
     for args, needle in cases:
         assert_one_line_error(coro(*args, *s), needle)
+    # a missing or extra argument is a usage error (exit 2), as Typer's own
+    assert_usage_error(
+        coro("learn", "--teacher-wav", str(silent), "a", "b", *s), "give only the LEARNER"
+    )
+    assert_usage_error(coro("learn", "quad_01", *s), "Missing argument 'LEARNER'")
     bad_impulse = coro("listen", str(silent), "--impulse", "0", *s)
     assert_usage_error(bad_impulse, "'--impulse': expected a number > 0, got '0'")
     assert snapshot(store_dir) == before

@@ -56,7 +56,9 @@ def side_measures(pairs: pd.DataFrame) -> dict[str, Any]:
     }
 
 
-def _rho(x: pd.Series, y: pd.Series) -> tuple[float | None, int]:
+def spearman_rho(x: pd.Series, y: pd.Series) -> tuple[float | None, int]:
+    """Spearman's ρ of two aligned series over the entries both have (None below three or
+    when undefined), and how many entries that is."""
     ok = x.notna() & y.notna()
     if ok.sum() < 3:
         return None, int(ok.sum())
@@ -76,9 +78,9 @@ def agreement(ours: pd.DataFrame, study: pd.DataFrame) -> dict[str, Any]:
     ran = set(ours["teacher"]) | set(ours["learner"])
     out["study_walkers_missing"] = sorted(set(kept_robots(study)) - ran)
     for column, _ in PAIR_SPEARMAN:
-        out[f"spearman_{column}"] = _rho(both[f"{column}_ours"], both[f"{column}_study"])
+        out[f"spearman_{column}"] = spearman_rho(both[f"{column}_ours"], both[f"{column}_study"])
     medians = both.groupby("teacher")[["learn_stability_ours", "learn_stability_study"]].median()
-    out["spearman_teacher_learned_stability"] = _rho(
+    out["spearman_teacher_learned_stability"] = spearman_rho(
         medians["learn_stability_ours"], medians["learn_stability_study"]
     )
     return out

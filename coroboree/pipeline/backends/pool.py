@@ -11,9 +11,10 @@ LocalCluster, a scheduler, Slurm worker jobs) or Ray, each behind
 from __future__ import annotations
 
 import os
+import signal
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext, suppress
 from typing import Any
 
 from coroboree.config import RunnerConfig
@@ -160,4 +161,26 @@ def open_pool(runner: RunnerConfig, workers: int | None = None) -> Iterator[Pool
             yield ExecutorPool(executor, n)
             finished = True
         finally:  # an interruption does not wait for the calls in flight
+            if not finished:
+                stop_workers(executor)
             executor.shutdown(wait=finished, kill_workers=not finished)
+
+
+def stop_workers(executor: Any) -> int:
+    """SIGKILL every worker process of a loky executor now, and forget them, so that its
+    shutdown has none left to kill: loky's own kill needs psutil or the ``pgrep`` command, and
+    without both its manager thread fails and the shutdown waits for ever (an interrupted run
+    then hangs). Our workers start no processes of their own. Returns how many were stopped."""
+    processes = getattr(executor, "_processes", None)
+    lock = getattr(executor, "_processes_management_lock", None)
+    if not processes:
+        return 0
+    with lock if lock is not None else nullcontext():
+        stopped = list(processes.items())
+        processes.clear()  # first: loky's manager thread must find none to kill
+    for pid, _ in stopped:
+        with suppress(OSError):  # already gone
+            os.kill(pid, getattr(signal, "SIGKILL", signal.SIGTERM))
+    for _, process in stopped:
+        process.join(timeout=5)
+    return len(stopped)

@@ -25,14 +25,15 @@ def check_gammas(gammas: tuple[float, ...]) -> None:
 
 @dataclass(frozen=True)
 class SweepRun:
-    """One Γ and learned-stage variant of a sweep run: its pair jobs' report, its sweep key
-    (None while a pair is missing) and its trace jobs' report (None without a sweep)."""
+    """One Γ, learned-stage variant and replicate of a sweep run: its pair jobs' report, its
+    sweep key (None while a pair is missing) and its trace jobs' report (None without a sweep)."""
 
     gamma: float
     learned_stage: str
     report: RunReport
     sweep_key: str | None
     traces: RunReport | None
+    replicate: int = 0
 
 
 @dataclass(frozen=True)
@@ -66,19 +67,29 @@ def _social(
     if not only_free and free.complete:
         for gamma in cfg.protocol.gammas:
             for variant in cfg.protocol.learned_stages:
-                at = plan.sweep_label(cfg, gamma, variant)
-                key = graph.done_key(f"pair-sweep {at}")
-                traces = graph.report(f"pair-traces {at}") if key else None
-                out.append(SweepRun(gamma, variant, graph.report(f"pairs {at}"), key, traces))
+                for k in plan.replicates(cfg):
+                    at = plan.sweep_label(cfg, gamma, variant, k)
+                    key = graph.done_key(f"pair-sweep {at}")
+                    traces = graph.report(f"pair-traces {at}") if key else None
+                    pairs = graph.report(f"pairs {at}")
+                    out.append(SweepRun(gamma, variant, pairs, key, traces, k))
     return SocialRun(free, graph.report("record-free") or empty, tuple(out))
 
 
 def with_config_sweeps(
-    cfg: ExperimentConfig, gammas: tuple[float, ...] | None, source: str | None
+    cfg: ExperimentConfig,
+    gammas: tuple[float, ...] | None,
+    source: str | None,
+    replicates: int | None = None,
 ) -> ExperimentConfig:
-    """The config with the Γ values and the robot source a command gives (``--gamma``,
-    ``--robots``): its sweep jobs note that source."""
-    protocol = dataclasses.replace(cfg.protocol, gammas=tuple(gammas or cfg.protocol.gammas))
+    """The config with the Γ values, the robot source and the replicates a command gives
+    (``--gamma``, ``--robots``, ``--replicates``): its sweep jobs note that source."""
+    protocol = dataclasses.replace(
+        cfg.protocol,
+        gammas=tuple(gammas or cfg.protocol.gammas),
+        replicates=replicates or cfg.protocol.replicates,
+    )
+    protocol.validate("protocol")
     robots = dataclasses.replace(cfg.robots, source=source or cfg.robots.source)
     return dataclasses.replace(cfg, protocol=protocol, robots=robots)
 
@@ -99,13 +110,15 @@ def run_pairs(
     source: str | None = None,
     resume: bool = False,
     progress: Progress = SILENT,
+    replicates: int | None = None,
 ) -> SocialRun:
-    """The free runs, then the all-pairs sweep of each Γ and learned-stage variant, from one
-    pool; skips done pairs, retries failed ones only with ``resume``."""
+    """The free runs, then the all-pairs sweep of each Γ, learned-stage variant and replicate,
+    from one pool; skips done pairs, retries failed ones only with ``resume``."""
     gammas = tuple(gammas or cfg.protocol.gammas)
     check_gammas(gammas)
     robots = robotsets.robot_set(cfg, store, source)
-    run = _social(with_config_sweeps(cfg, gammas, source), store, robots, resume, progress)
+    cfg = with_config_sweeps(cfg, gammas, source, replicates)
+    run = _social(cfg, store, robots, resume, progress)
     check_stepping(run.free, len(robots))
     return run
 

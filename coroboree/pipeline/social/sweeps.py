@@ -8,6 +8,7 @@ is handed and runs no job.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -17,6 +18,7 @@ import pandas as pd
 
 from coroboree.config import RunnerConfig
 from coroboree.method.statistics import analysis
+from coroboree.method.statistics.replicates import replicate_summary
 from coroboree.pipeline import analysis as analysis_jobs
 from coroboree.pipeline.jobs import SILENT, Job, Progress, RunReport, run_jobs
 from coroboree.pipeline.social.pairs import (
@@ -27,7 +29,7 @@ from coroboree.pipeline.social.pairs import (
 )
 from coroboree.store import schemas
 from coroboree.store.store import JobRecord, Store, StoreError
-from coroboree.store.sweep import Sweep
+from coroboree.store.sweep import Sweep, replicate_sets, study_minimum
 from coroboree.study.paper import PAPER_GAMMA
 
 if TYPE_CHECKING:
@@ -64,7 +66,16 @@ def over_study_robots(pairs: pd.DataFrame, study_ids: Sequence[str] | None) -> b
     if not study_ids:
         return False
     ids = robot_ids(pairs)
-    return ids <= set(study_ids) and len(ids) >= (2 * len(study_ids)) // 3
+    return ids <= set(study_ids) and len(ids) >= study_minimum(len(study_ids))
+
+
+def study_subset(pairs: pd.DataFrame, study_ids: Sequence[str] | None) -> bool:
+    """Whether a sweep's robots are some of the study's own, too few to be compared with it."""
+    return (
+        bool(study_ids)
+        and robot_ids(pairs) <= set(study_ids or ())
+        and not over_study_robots(pairs, study_ids)
+    )
 
 
 # --- gathering the sweeps of a store -----------------------------------------------------------
@@ -124,9 +135,12 @@ def store_sweeps(
         legacy = rec.kind == schemas.LEGACY_PAIRS.name
         label = robot_set_label(df, study_ids)
         study = legacy or over_study_robots(df, study_ids)
+        subset = not legacy and study_subset(df, study_ids)
         found = analysis_jobs.inference_or_reason(store, rec)
         gamma = sweep_gamma(rec, df)
-        out.append(Sweep(rec, df, gamma, stats, error, label, study, found))
+        n_study = len(study_ids or ())
+        sweep = Sweep(rec, df, gamma, stats, error, label, study, found)
+        out.append(dataclasses.replace(sweep, study_subset=subset, n_study=n_study))
     return out, notes
 
 
@@ -214,3 +228,19 @@ def run_pair_sweep(
         jobs = telling_trace_jobs(store, run.record)
         traces = run_jobs(store, jobs, cfg.runner, f"traces {at}", progress=progress)
     return PairSweepRun(gamma, run.report, run.record, traces)
+
+
+# --- replicates ----------------------------------------------------------------------------
+
+
+def replicate_summaries(
+    found: Sequence[Sweep], inference: Callable[[Sweep], dict[str, Any] | None]
+) -> dict[str, dict[str, Any]]:
+    """Per set of replicates among ``found`` (``store.sweep.replicate_sets``), by the key of
+    its replicate 0: ``replicates.replicate_summary`` of the inference each sweep is given and
+    of their tables, with the keys of its replicates (``keys``)."""
+    out = {}
+    for group in replicate_sets(list(found)):
+        summary = replicate_summary([inference(s) for s in group], [s.pairs for s in group])
+        out[group[0].rec.key] = {**summary, "keys": [s.rec.key for s in group]}
+    return out

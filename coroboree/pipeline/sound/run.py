@@ -4,6 +4,7 @@ learner against every sound (``coro pairs --teachers-wav``), and step events mad
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -182,6 +183,11 @@ def sonify(
     if stage not in SONIFY_STAGES:
         raise CoroError(f"--stage must be one of {', '.join(SONIFY_STAGES)}, got {stage!r}")
     pair = _pair_record(store, ref)
+    if pair is None and re.fullmatch(r"[0-9a-f]{6,64}", ref):
+        raise CoroError(
+            f"no pair job with a key starting {ref!r} in the store {store.root}, nor a robot "
+            "of that id (a pair job's key: 'coro learn TEACHER LEARNER' prints it)"
+        )
     made = _robot_sound(cfg, store, ref, stage) if pair is None else _pair_sound(store, pair, stage)
     sound_science.write_wav(Path(out), made.samples)
     return made, len(made.samples) / sound_science.OUT_RATE

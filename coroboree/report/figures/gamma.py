@@ -103,6 +103,17 @@ def plot_gamma(
             color=COLORS["learned"],
             label=f"{label}: of all pairs",
         )
+        for gamma, rate, (_, s) in zip(g, y("learn_success"), points, strict=True):
+            if np.isfinite(rate) and s.get("n_robots") is not None:
+                axes[0].annotate(
+                    f"{s['n_robots']} r / {s.get('n_pairs', '?')} p",
+                    (gamma, 100 * rate),
+                    textcoords="offset points",
+                    xytext=(0, -11),
+                    ha="center",
+                    fontsize=6,
+                    color=COLORS["learned"],
+                )
         axes[0].plot(
             g,
             100 * np.array(y("learn_success_ran")),

@@ -42,17 +42,28 @@ def plot_autocorrs(ax, curves: dict[str, np.ndarray]) -> None:
     ]
     for i, (label, ac) in enumerate(curves.items()):
         lags = np.arange(len(ac)) * FRAME_SECONDS
-        ax.plot(lags, ac + i, color=colors[i % len(colors)], lw=1.2, label=label)
+        color = colors[i % len(colors)]
+        ax.plot(lags, ac + i, color=color, lw=1.2, label=label)
         ax.axhline(i, color="0.85", lw=0.6, zorder=0)
+        # each curve named at its own baseline, right of the curves (a legend would cover them)
+        ax.text(
+            1.01, i, label, color=color, fontsize=7, va="center", transform=ax.get_yaxis_transform()
+        )
     ax.set_xlabel("lag (s)")
     ax.set_ylabel("autocorrelation (offset by 1 each)")
-    ax.legend(loc="upper right", ncol=1)
+
+
+#: The longest period (s) the autocorrelation panel takes for a gait's.
+MAX_GAIT_PERIOD = 2.0
 
 
 def plot_pair(row: dict[str, Any], traces: dict[str, Any], path: Path) -> None:
     """Write the pair's four-panel figure to ``path`` (PNG)."""
-    period = row.get("free_period") or 0.5
-    max_lag = int(round(3 * max(period, row.get("sync_period") or 0, 0.2) / FRAME_SECONDS))
+    # three gait periods of lag; a "period" beyond a gait's (no rhythm found) is not one
+    periods = [
+        p for p in (row.get("free_period"), row.get("sync_period")) if p and p <= MAX_GAIT_PERIOD
+    ]
+    max_lag = int(round(3 * max([*periods, 0.2]) / FRAME_SECONDS))
     fig, axes = figure(2, 2, figsize=(11, 7.5))
     plot_autocorrs(axes[0, 0], autocorr_curves(traces, max_lag))
     axes[0, 0].set_title("autocorrelations (cf. paper Fig. 6A)")
@@ -73,7 +84,9 @@ def plot_pair(row: dict[str, Any], traces: dict[str, Any], path: Path) -> None:
     ax.set_xlabel("time in stage (s)")
     ax.set_ylabel("filter input")
     ax.set_title("feedback against the teacher's input (last 5 s)")
-    ax.legend(loc="upper right")
+    low, high = ax.get_ylim()
+    ax.set_ylim(low, high + 0.3 * (high - low))  # headroom: the legend above the curves
+    ax.legend(loc="upper right", ncol=2)
     ax = axes[1, 0]
     w = traces.get("weights")
     if w is not None:
@@ -81,6 +94,8 @@ def plot_pair(row: dict[str, Any], traces: dict[str, Any], path: Path) -> None:
         tt = np.arange(len(w)) * FRAME_SECONDS
         for i in range(w.shape[1]):
             ax.plot(tt, w[:, i], lw=1.0, label=f"foot {i}")
+        low, high = ax.get_ylim()
+        ax.set_ylim(low - 0.35 * (high - low), high)  # room below the curves for the legend
         ax.legend(loc="lower right", ncol=3)
     else:
         ax.text(

@@ -34,7 +34,7 @@ def plot_run(robot: Robot, traj: Trajectory, path: Path, window_s: float = 5.0) 
         for i in range(m):
             ax.plot(t, traj.actions[sl, j * m + i], lw=1.0, label=names[i])
         ax.set_ylabel(f"{label} target (rad)")
-        ax.legend(ncol=m, fontsize=7, loc="upper right")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.0, 1.0))  # beside, not over
     ax = axes[2]
     for i in range(m):
         on = traj.contacts[sl, i]
@@ -48,7 +48,7 @@ def plot_run(robot: Robot, traj: Trajectory, path: Path, window_s: float = 5.0) 
     ax.plot(t, traj.front_tilt[sl], lw=1.0, label="front tilt")
     ax.set_ylabel("tilt (rad)")
     ax.set_xlabel("time (s)")
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     fig.suptitle(
         f"{robot.robot_id} ({robot.morphology}): free run, last {t[-1] - t[0] + FRAME_SECONDS:.1f} s"
     )

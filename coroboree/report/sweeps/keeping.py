@@ -257,7 +257,7 @@ def keeping_section(sweeps: list[Sweep], chain_sets: list[ChainSet], render: Ren
         "<p>The learned (self-synchronised) stage in variants that use only what the learner "
         "knows online (docs: <code>keeping.md</code>); every other stage is the paper's, on "
         f"the same pairs and seeds:</p><ul>{variants}</ul>",
-        '<p class="foot">Goal (issue 24, every Γ): of the paired pairs (feedback ran, mean '
+        '<p class="foot">Goal (at every Γ): of the paired pairs (feedback ran, mean '
         f"feedback &gt; 0), at least {100 * kp.GOAL_SHARE:.0f} % with a learned gait at least "
         "as stable as the synchronised one and the interval's lower bound above "
         f"{100 * kp.GOAL_SHARE_LOW:.0f} %; learned success at least "

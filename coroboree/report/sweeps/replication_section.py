@@ -4,9 +4,12 @@ ECDFs, per-robot scatter plots)."""
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import pandas as pd
 
+from coroboree.method.statistics import analysis
 from coroboree.report.render import Renderer
 from coroboree.report.sweeps import replication
 from coroboree.report.sweeps.verdict import verdict_sweeps, verdict_table
@@ -52,11 +55,63 @@ def _ks_table(ours: list[Sweep], study_df: pd.DataFrame) -> str:
     )
 
 
+def bodies_sentence(s: Sweep) -> str:
+    """Which bodies a sweep of ours ran on, in words (from its done-record)."""
+    b = s.bodies
+    if not b:
+        return "Its bodies were not noted when it was stored."
+    steps = ", ".join(f"{m} {1000 * v:g} ms" for m, v in b.get("timestep", {}).items())
+    where = b.get("from", "?")
+    if where == "default":
+        how = "the built-in default bodies, not calibrated"
+    else:
+        how = (
+            f"the bodies of <code>{esc(where)}</code>, which <code>coro calibrate</code> fits to "
+            "the study's free-run data only (mean inputs, free periods and heights, "
+            "d(x<sub>F</sub>, z<sub>T</sub>)); no learning outcome is read"
+        )
+    teachers = b.get("teachers_from")
+    extra = f"; its teachers ran on <code>{esc(teachers)}</code>" if teachers else ""
+    return f"Its bodies: {how} (physics step {esc(steps)}){extra}."
+
+
+def dragger_sides(ours: pd.DataFrame, study: pd.DataFrame) -> tuple[list[str], list[str]]:
+    """The robots on the other side of the study's foot-dragger rule here: (walkers of the
+    study absent from our sweep: they drag on our bodies or were not in its robot set;
+    draggers of the study that walk here)."""
+    study_kept = set(analysis.kept_robots(study))
+    study_ids = set(study["teacher"]) | set(study["learner"])
+    ours_kept = set(analysis.kept_robots(ours))
+    return sorted(study_kept - ours_kept), sorted((ours_kept & study_ids) - study_kept)
+
+
+def robots_sentence(s: Sweep, study_df: pd.DataFrame) -> str:
+    """Which robots of the sweep are on the other side of the study's dragger rule."""
+    lost, gained = dragger_sides(s.pairs, study_df)
+    parts = []
+    if lost:
+        parts.append(
+            f"walkers in the study that are not kept here ({esc(', '.join(lost))}: they drag on "
+            "our bodies, or the sweep's robot set left them out)"
+        )
+    if gained:
+        parts.append(f"foot-draggers in the study that walk here ({esc(', '.join(gained))})")
+    if not parts:
+        return "Every robot is on the same side of the study's foot-dragger rule as in the study."
+    return (
+        "The study's rule applied to our free runs decides who takes part: "
+        + "; ".join(parts)
+        + "."
+    )
+
+
 def _sweep_figures(s: Sweep, study_df: pd.DataFrame, render: Renderer) -> list[str]:
-    """One sweep's heading and its two figures against the study: ECDFs and per-robot values."""
+    """One sweep's heading, its bodies and robots, and its two figures against the study:
+    ECDFs and per-robot values."""
     base = f"replication-{s.rec.key[:8]}"
     return [
         f"<h3>{esc(s.series)} against the study</h3>",
+        f'<p class="foot">{bodies_sentence(s)} {robots_sentence(s, study_df)}</p>',
         render(
             f"{base}-ecdf",
             f"ECDFs of the published measures: {s.series} and the study",
@@ -76,9 +131,12 @@ def _sweep_figures(s: Sweep, study_df: pd.DataFrame, render: Renderer) -> list[s
     ]
 
 
-def replication_section(sweeps: list[Sweep], render: Renderer) -> str:
+def replication_section(
+    sweeps: list[Sweep], render: Renderer, replicates: dict[str, dict[str, Any]] | None = None
+) -> str:
     """The verdict table, ECDFs and KS distances of the published measures, per-robot scatter
-    plots and Spearman, for every sweep of ours over the study's robots at Γ = 10."""
+    plots and Spearman, for every sweep of ours over the study's robots at Γ = 10 (the first
+    replicate of each; ``replicates``: the summaries of those run more than once)."""
     study, ours = verdict_sweeps(sweeps)
     parts = ['<h2 id="replication">Replication: our sweeps over the study\'s robots</h2>']
     if study is None or not ours:
@@ -91,7 +149,7 @@ def replication_section(sweeps: list[Sweep], render: Renderer) -> str:
         )
         return "".join(parts) + f'<div class="skipped">Not shown: {esc(why)}.</div>'
     study_df = study.pairs
-    parts.append(verdict_table(study, ours))
+    parts.append(verdict_table(study, ours, replicates))
     parts.append("<h3>The published measures, distribution by distribution</h3>")
     parts.append(
         "<p>Each of our sweeps over the study's robots against the study's own Γ = 10 tables: "

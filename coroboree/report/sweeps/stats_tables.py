@@ -10,7 +10,7 @@ from coroboree.report import figures
 from coroboree.report.labels import FOOTNOTES, STAT_LABELS, fmt_stat
 from coroboree.report.render import Renderer
 from coroboree.report.template import esc, stats_table_html
-from coroboree.store.sweep import Sweep
+from coroboree.store.sweep import Sweep, study_minimum
 from coroboree.study import paper as study_paper
 from coroboree.study.paper import PAPER_GAMMA
 
@@ -85,16 +85,17 @@ def statistics_section(sweeps: list[Sweep]) -> str:
     """The statistics at every Γ (the study's robots, then other robots), the headline table
     and the notes on the paper's numbers."""
     gammas = sorted({s.gamma for s in sweeps if np.isfinite(s.gamma)})
-    stats_html = ['<h2 id="statistics">Statistics (METHOD §7)</h2>']
+    stats_html = ['<h2 id="statistics">Statistics: the study\'s, on every sweep</h2>']
     if not sweeps:
         stats_html.append(
             '<div class="skipped">No pair sweeps in the store: run <code>coro import-legacy '
-            "../shared/legacy</code> (the study's published data) or <code>coro pairs</code>.</div>"
+            "PATH</code> (the study's published data, its <code>legacy</code> folder) or <code>coro pairs</code>.</div>"
         )
     for g in gammas:
         at = [s for s in sweeps if s.gamma == g]
         study_set = [s for s in at if s.study_robots]
-        others = [s for s in at if not s.study_robots]
+        subsets = [s for s in at if s.study_subset]
+        others = [s for s in at if not s.study_robots and not s.study_subset]
         if study_set:
             published = any(s.legacy for s in study_set)
             note = (
@@ -107,6 +108,15 @@ def statistics_section(sweeps: list[Sweep]) -> str:
             stats_html.append(
                 f"<h3>Γ = {g:g} s⁻¹, the study's robots</h3>{note}"
                 f"{stats_table(g, study_set, paper_column=published)}"
+            )
+        if subsets:
+            least = study_minimum(max(s.n_study for s in subsets))
+            stats_html.append(
+                f"<h3>Γ = {g:g} s⁻¹, some of the study's robots</h3>"
+                f'<p class="foot">Sweeps over fewer of the study\'s robots than a comparison '
+                f"needs (at least {least}, two thirds of its kept robots): what the paper prints "
+                "is not beside them, as it is about all of them.</p>"
+                f"{stats_table(g, subsets, paper_column=False)}"
             )
         if others:
             stats_html.append(
@@ -136,22 +146,43 @@ def sweep_bands(s: Sweep) -> dict[str, tuple[float | None, float | None]] | None
     return {k: (iv["low"], iv["high"]) for k, iv in inf["bootstrap"]["statistics"].items()}
 
 
-def gamma_section(sweeps: list[Sweep], render: Renderer) -> str:
-    """Fig. 6B: one line per kind of sweep run at two or more Γ, with its 95 % bands."""
-    chosen: dict[str, dict[float, Sweep]] = {}
+def gamma_series(sweeps: list[Sweep]) -> tuple[dict[str, list], dict[str, list]]:
+    """Fig. 6B's lines: one per kind of sweep (:attr:`Sweep.series`), robot set and bodies, so
+    that a change of robots is never drawn as an effect of Γ; each labelled with its robots
+    (and told apart by a number where two sets have as many). Returns (series, bands): per
+    label its (Γ, statistics) points and each point's robot-level intervals, by Γ."""
+    chosen: dict[tuple[object, ...], dict[float, Sweep]] = {}
     for s in sweeps:
         if s.stats is not None:
-            chosen.setdefault(s.series, {}).setdefault(s.gamma, s)  # one per Γ: the first by key
-    series = {label: [(g, by[g].stats or {}) for g in sorted(by)] for label, by in chosen.items()}
-    bands = {label: [sweep_bands(by[g]) for g in sorted(by)] for label, by in chosen.items()}
+            robots = frozenset(s.pairs["teacher"]) | frozenset(s.pairs["learner"])
+            bodies = repr(sorted(s.bodies.items()))
+            key = (s.series, robots, bodies)
+            chosen.setdefault(key, {}).setdefault(s.gamma, s)  # one per Γ: the first by key
+    labels: dict[tuple[object, ...], str] = {}
+    for key in chosen:
+        series, robots, _ = key
+        label = f"{series}, {len(robots)} robots"
+        same = sum(1 for v in labels.values() if v.startswith(label))
+        labels[key] = label if not same else f"{label} (set {same + 1})"
+    series = {labels[k]: [(g, by[g].stats or {}) for g in sorted(by)] for k, by in chosen.items()}
+    bands = {labels[k]: [sweep_bands(by[g]) for g in sorted(by)] for k, by in chosen.items()}
+    return series, bands
+
+
+def gamma_section(sweeps: list[Sweep], render: Renderer) -> str:
+    """Fig. 6B: one line per kind of sweep, robot set and bodies run at two or more Γ, with
+    its 95 % intervals."""
+    series, bands = gamma_series(sweeps)
     return '<h2 id="gamma">Dependence on the LIF decay rate Γ</h2>' + render(
         "gamma-fig6b",
         "Fig. 6B — learning success and stability against Γ",
         "<b>A</b>: the learned success rate, of all pairs and of pairs whose feedback ran; "
         "<b>B</b>: the median stability of synchronised gaits (all pairs) and of learned gaits "
-        "(pairs with mean feedback &gt; 0). One line per kind of sweep run at two or more Γ "
-        "(the first sweep by key where a Γ has several); shaded: each sweep's 95 % interval "
-        "from the crossed teacher × learner bootstrap (robots as the unit of replication), "
-        "where its analysis has one.",
+        "(pairs with mean feedback &gt; 0). One line per kind of sweep, robot set and bodies "
+        "run at two or more Γ (the first sweep by key where a Γ has several; a line's label "
+        "says how many robots it has, and each point of A its robots and pairs, r / p). The "
+        "95 % intervals from the crossed teacher × learner bootstrap (robots as the unit of "
+        "replication), where a sweep's analysis has one: shaded between neighbouring Γ that "
+        "both have one, a whisker on a Γ whose neighbours have none.",
         lambda p: figures.plot_gamma(series, p, bands),
     )

@@ -22,7 +22,7 @@ from coroboree.report.sweeps.inference_tables import (
     inference_problem,
 )
 from coroboree.report.template import esc
-from coroboree.store.sweep import Sweep
+from coroboree.store.sweep import Sweep, study_minimum
 from coroboree.study.paper import PAPER_GAMMA, PAPER_PRINTED
 
 
@@ -78,20 +78,40 @@ def within(value: float | None, low: float | None, high: float | None) -> bool |
     return bool(low <= value <= high)
 
 
+def replicated(o: dict[str, Any], summary: dict[str, Any] | None, key: str) -> dict[str, Any]:
+    """One statistic of a sweep of ours, read over its replicates where it has them
+    (``replicates.replicate_summary``): the mean over replicates with the interval for both
+    the robots and the seeds, and how many replicates (``replicates``); else as it is."""
+    row = None if summary is None else summary["statistics"].get(key)
+    if row is None or row["mean"] is None or row["combined_low"] is None:
+        return o
+    return {
+        **o,
+        "estimate": row["mean"],
+        "low": row["combined_low"],
+        "high": row["combined_high"],
+        "replicates": summary["replicates"] if summary else 1,
+    }
+
+
 def verdict_rows(
-    study: dict[str, Any] | None, ours: list[dict[str, Any] | None]
+    study: dict[str, Any] | None,
+    ours: list[dict[str, Any] | None],
+    replicates: list[dict[str, Any] | None] | None = None,
 ) -> list[dict[str, Any]]:
     """One row per statistic (the bootstrap's, then the mixed model's): ``key``, ``label``,
     ``paper`` (what the paper prints, '' where nothing), ``footnote`` (its mark, '' where
     none), ``study`` (:func:`estimate`) and ``ours`` (one :func:`estimate` per sweep of ours,
-    each with ``study_in_ours`` and ``ours_in_study``)."""
+    read over its replicates where ``replicates`` has their summary, each with
+    ``study_in_ours`` and ``ours_in_study``)."""
     keys = [(key, label) for key, label, _ in BOOTSTRAP_STATISTICS + MIXED_ROWS]
+    summaries = replicates or [None] * len(ours)
     rows = []
     for key, label in keys:
         s = estimate(study, key)
         sides = []
-        for inf in ours:
-            o = estimate(inf, key)
+        for inf, summary in zip(ours, summaries, strict=True):
+            o = replicated(estimate(inf, key), summary, key)
             o["study_in_ours"] = within(s["estimate"], o["low"], o["high"])
             o["ours_in_study"] = within(o["estimate"], s["low"], s["high"])
             sides.append(o)
@@ -122,16 +142,27 @@ def _yes_no(v: bool | None) -> str:
     )
 
 
-def verdict_table(study: Sweep, ours: list[Sweep]) -> str:
+def verdict_table(
+    study: Sweep, ours: list[Sweep], replicates: dict[str, dict[str, Any]] | None = None
+) -> str:
     """The verdict as HTML: per statistic what the paper prints (footnote marks link to the
     statistics section's notes), the study's value with its interval, and per sweep of ours
-    its value with its interval and the two containment checks."""
-    rows = verdict_rows(study.inference, [s.inference for s in ours])
+    its value with its interval and the two containment checks; a sweep with replicates
+    (``replicates``: their summaries by the key of replicate 0) by its mean over them and the
+    interval for both robots and seeds."""
+    found = replicates or {}
+    summaries = [found.get(s.rec.key) for s in ours]
+    rows = verdict_rows(study.inference, [s.inference for s in ours], summaries)
     heads = ["statistic", "paper prints", "the study's data<br><small>value [95 %]</small>"]
-    for s in ours:
+    for s, summary in zip(ours, summaries, strict=True):
         who = f"{esc(s.series)} <code>{esc(s.rec.key[:8])}</code>"
+        what = (
+            "value [95 %]"
+            if summary is None
+            else f"mean of {summary['replicates']} replicates [95 %, robots and seeds]"
+        )
         heads += [
-            f"{who}<br><small>value [95 %]</small>",
+            f"{who}<br><small>{what}</small>",
             "study's value in our interval",
             "our value in the study's interval",
         ]
@@ -156,13 +187,18 @@ def verdict_table(study: Sweep, ours: list[Sweep]) -> str:
     ]
     notes = "".join(f'<div class="skipped">No inference for {esc(p)}.</div>' for p in problems)
     head = "".join(f"<th>{h}</th>" for h in heads)
+    replicated_words = (
+        " for a sweep run in replicates, the bootstrap's statistics are the mean over its "
+        "replicates with the interval for both robots and seeds (section "
+        '<a href="#replicates">Replicates</a>);'
+    )
     return (
         '<h3 id="verdict">The replication verdict: robots as the unit of replication</h3>'
         '<p class="foot">Each statistic of the study\'s published Γ = 10 s⁻¹ sweep and of each '
         "sweep of ours over its robots at the same Γ, with its 95 % interval from the crossed "
         "teacher × learner bootstrap (the mixed model's μ: its Wald interval; its variance "
-        "shares have none); whether each value lies within the other's interval; and what the "
-        "paper prints, with the notes on it.</p>"
+        f"shares have none);{replicated_words if any(summaries) else ''} whether each value "
+        "lies within the other's interval; and what the paper prints, with the notes on it.</p>"
         f'{notes}<table class="stats verdict"><tr>{head}</tr>{"".join(body)}</table>'
     )
 
@@ -242,6 +278,24 @@ def support_sentence(who: str, inf: dict[str, Any] | None) -> str:
     return f"{who} ({robots}): {claim} ({detail}){tail}."
 
 
+def subset_minimum(subsets: list[Sweep]) -> str:
+    """ "two thirds of its kept robots", with the number where the study's robots are known."""
+    n = max((s.n_study for s in subsets), default=0)
+    return f"{study_minimum(n)} of its {n}" if n else "two thirds of its kept robots"
+
+
+def subset_sentence(s: Sweep) -> str:
+    """What the headline says of a sweep of ours over too few of the study's robots."""
+    what = f"config {s.config}" if s.config else "our sweep"
+    n = len(set(s.pairs["teacher"]) | set(s.pairs["learner"]))
+    return (
+        f"Ours ({what}, job {s.rec.key[:8]}), Γ = {s.gamma:g} s⁻¹: a sweep of {n} of the "
+        f"study's {s.n_study} robots. No verdict is drawn from it: a comparison with the study "
+        f"needs at least {study_minimum(s.n_study)} of them (two thirds), so that the two "
+        "sweeps are about the same robots."
+    )
+
+
 def headline(sweeps: list[Sweep]) -> str:
     """The report's headline as HTML: one sentence on the study's published Γ = 10 sweep and
     one per sweep of ours over its robots at that Γ; '' when the store has no pair sweep."""
@@ -257,11 +311,19 @@ def headline(sweeps: list[Sweep]) -> str:
         lines.append(
             esc(support_sentence(f"The study's data, Γ = {PAPER_GAMMA:g} s⁻¹", study.inference))
         )
+    subsets = [
+        s
+        for s in sweeps
+        if s.study_subset and s.learned_stage == "paper" and np.isclose(s.gamma, PAPER_GAMMA)
+    ]
     if not ours:
         lines.append(
-            f"No sweep of ours over the study's robots at Γ = {PAPER_GAMMA:g} s⁻¹ is in the "
-            "store (<code>coro pairs configs/study.toml</code>)."
+            f"No sweep of ours over the study's robots (at least "
+            f"{subset_minimum(subsets)}) at Γ = {PAPER_GAMMA:g} s⁻¹ is in the store "
+            "(<code>coro pairs configs/study.toml</code>)."
         )
+    for s in subsets:
+        lines.append(esc(subset_sentence(s)))
     for s in ours:
         what = f"config {s.config}" if s.config else "our sweep"
         who = f"Ours ({what}, job {s.rec.key[:8]}), Γ = {s.gamma:g} s⁻¹"

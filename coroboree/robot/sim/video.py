@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -21,9 +22,10 @@ def render_video(
     width: int = 640,
     height: int = 480,
     every: int = 2,
+    on_frame: Callable[[], None] | None = None,
 ) -> int:
     """Replay the run's joint targets on a fresh body (``body_params``) and write an MP4;
-    returns the frames written.
+    returns the frames written (one per ``every`` control frames; ``on_frame`` hears each).
 
     Needs an OpenGL backend for MuJoCo's offscreen renderer (MUJOCO_GL=egl or
     osmesa); raises CoroError in one line when there is none.
@@ -65,6 +67,8 @@ def render_video(
                 renderer.update_scene(body.data, cam)
                 writer.send(np.ascontiguousarray(renderer.render()))
                 written += 1
+                if on_frame is not None:
+                    on_frame()
     finally:
         writer.close()
         renderer.close()

@@ -90,7 +90,7 @@ PAIR_FIT = JobKind(
     "pair-fit",
     1,
     {"candidates": CANDIDATES, "best": CALIBRATED},
-    "issue 21's second stage: body parameters fitted to the study's training split of pairs",
+    "the calibration's second stage: body parameters fitted to the study's training split of pairs",
 )
 # Version 2 of analysis: the finding decomposed, the crossed bootstrap's intervals and the
 # crossed random-effects model (issue 22), with the bootstrap's draws and seed as parameters.
@@ -105,7 +105,7 @@ ANALYSIS = JobKind(
         "intervals": SWEEP_INTERVALS,
         "mixed_model": SWEEP_MIXED_MODEL,
     },
-    "METHOD §7's statistics of one pair sweep, its per-robot aggregates, the finding "
+    "the study's statistics of one pair sweep, its per-robot aggregates, the finding "
     "decomposed and its intervals with robots as the unit of replication",
 )
 CHAIN = JobKind(
