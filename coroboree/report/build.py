@@ -90,7 +90,7 @@ def render_report(
         body.append(replication_section(sweeps, render, replicated))
     if replicated:
         toc.append(("replicates", "Replicates: the seeds' share of the variation"))
-        body.append(replicates_section(every))
+        body.append(replicates_section(every, replicated))
     render.section("what makes a good teacher")
     teachers_html = teaching_section(sweeps, inputs.teacher_signals, render)
     if teachers_html:

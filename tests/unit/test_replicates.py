@@ -192,9 +192,9 @@ def test_replicate_sets_summaries_and_the_verdict_read_over_replicates():
     rows = verdict_rows(None, [group[0].inference], [found[group[0].rec.key]])
     learned = next(r for r in rows if r["key"] == "median_stability_learned")
     assert learned["ours"][0]["estimate"] == pytest.approx(0.72)
-    html = replicates_section([*group, alone])
+    html = replicates_section([*group, alone], found)
     assert "3 replicates" in html and "test–retest" in html and "0.720" in html
-    assert replicates_section([alone]) == ""
+    assert replicates_section([alone], {}) == ""
 
 
 def test_a_summary_is_json_ready():

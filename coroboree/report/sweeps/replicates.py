@@ -102,9 +102,9 @@ def summaries(sweeps: list[Sweep]) -> dict[str, dict[str, Any]]:
     }
 
 
-def replicates_section(sweeps: list[Sweep]) -> str:
-    """Every set of replicates in ``sweeps``: its seed spread and its test–retest table; ''
-    when no sweep was run more than once."""
+def replicates_section(sweeps: list[Sweep], found: dict[str, dict[str, Any]]) -> str:
+    """Every set of replicates in ``sweeps`` (``found``: their :func:`summaries`): its seed
+    spread and its test–retest table; '' when no sweep was run more than once."""
     groups = replicate_sets(sweeps)
     if not groups:
         return ""
@@ -114,7 +114,7 @@ def replicates_section(sweeps: list[Sweep]) -> str:
     ]
     for group in groups:
         first = group[0]
-        summary = replicate_summary([s.inference for s in group], [s.pairs for s in group])
+        summary = found[first.rec.key]
         study = study_at(sweeps, first.gamma) if first.study_robots else None
         agree = None if study is None else agreement_with([s.pairs for s in group], study.pairs)
         keys = ", ".join(f"<code>{esc(s.rec.key[:8])}</code>" for s in group)

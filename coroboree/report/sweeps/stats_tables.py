@@ -9,6 +9,7 @@ from coroboree.method.statistics import analysis
 from coroboree.report import figures
 from coroboree.report.labels import FOOTNOTES, STAT_LABELS, fmt_stat
 from coroboree.report.render import Renderer
+from coroboree.report.sweeps.replication import robot_ids
 from coroboree.report.template import esc, stats_table_html
 from coroboree.store.sweep import Sweep, study_minimum
 from coroboree.study import paper as study_paper
@@ -154,7 +155,7 @@ def gamma_series(sweeps: list[Sweep]) -> tuple[dict[str, list], dict[str, list]]
     chosen: dict[tuple[object, ...], dict[float, Sweep]] = {}
     for s in sweeps:
         if s.stats is not None:
-            robots = frozenset(s.pairs["teacher"]) | frozenset(s.pairs["learner"])
+            robots = frozenset(robot_ids(s.pairs))
             bodies = repr(sorted(s.bodies.items()))
             key = (s.series, robots, bodies)
             chosen.setdefault(key, {}).setdefault(s.gamma, s)  # one per Γ: the first by key

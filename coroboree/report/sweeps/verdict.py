@@ -21,6 +21,7 @@ from coroboree.report.sweeps.inference_tables import (
     fmt_interval,
     inference_problem,
 )
+from coroboree.report.sweeps.replication import robot_ids
 from coroboree.report.template import esc
 from coroboree.store.sweep import Sweep, study_minimum
 from coroboree.study.paper import PAPER_GAMMA, PAPER_PRINTED
@@ -287,7 +288,7 @@ def subset_minimum(subsets: list[Sweep]) -> str:
 def subset_sentence(s: Sweep) -> str:
     """What the headline says of a sweep of ours over too few of the study's robots."""
     what = f"config {s.config}" if s.config else "our sweep"
-    n = len(set(s.pairs["teacher"]) | set(s.pairs["learner"]))
+    n = len(robot_ids(s.pairs))
     return (
         f"Ours ({what}, job {s.rec.key[:8]}), Γ = {s.gamma:g} s⁻¹: a sweep of {n} of the "
         f"study's {s.n_study} robots. No verdict is drawn from it: a comparison with the study "
